@@ -1,0 +1,1 @@
+"""Bundled software-in-the-loop boat simulator that speaks MAVLink like ArduPilot Rover."""

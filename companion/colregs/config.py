@@ -1,0 +1,106 @@
+"""Configuration of the COLREGs interpreter: Paper I Table 2 thresholds and Fig. 5 angles.
+
+Degrees, metres and seconds at this edge; :meth:`ColregsConfig.theta_rad` hands
+the angles inward in radians. Load with
+``companion.config.load(CONFIG_DIR / "colregs.yaml", ColregsConfig, section="colregs")``
+or :func:`load_colregs_config`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from companion.config import CONFIG_DIR, load, param
+
+#: States with d_CPA / t_CPA entry and exit criteria (Paper I eqs. 12-13).
+CRITERIA_STATES = ("SO", "OT", "GW", "HO")
+
+
+@dataclass(frozen=True)
+class StateOverride:
+    """Per-state thresholds replacing the common ones (Paper I allows them, eqs. 12-13; None: common)."""
+
+    d_cpa_enter_m: float | None = param(None, min=0.0, doc="d_CPA entry threshold for this state")
+    d_cpa_exit_m: float | None = param(None, min=0.0, doc="d_CPA exit threshold for this state")
+    t_cpa_enter_s: tuple[float, float] | None = param(None, doc="t_CPA entry window for this state")
+    t_cpa_exit_s: tuple[float, float] | None = param(None, doc="t_CPA exit window for this state")
+
+
+@dataclass(frozen=True)
+class StateCriteria:
+    """Resolved entry/exit thresholds of one state (eq. 12: d < d_enter and t in window; eq. 13 its negation
+    with the exit thresholds)."""
+
+    d_cpa_enter_m: float
+    d_cpa_exit_m: float
+    t_cpa_enter_s: tuple[float, float]
+    t_cpa_exit_s: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        lo_in, hi_in = self.t_cpa_enter_s
+        lo_out, hi_out = self.t_cpa_exit_s
+        if not lo_in <= hi_in or not lo_out <= hi_out:
+            raise ValueError(f"t_CPA windows must be [low, high]: enter {self.t_cpa_enter_s}, exit {self.t_cpa_exit_s}")
+        if self.d_cpa_exit_m < self.d_cpa_enter_m or lo_out > lo_in or hi_out < hi_in:
+            raise ValueError(
+                "exit thresholds must enclose the entry thresholds (hysteresis): "
+                f"d_CPA enter {self.d_cpa_enter_m} / exit {self.d_cpa_exit_m}, "
+                f"t_CPA enter {self.t_cpa_enter_s} / exit {self.t_cpa_exit_s}")
+
+
+@dataclass(frozen=True)
+class ColregsConfig:
+    """Paper I Table 2 (state machine rows), Fig. 5 angles, and the choices the paper leaves open."""
+
+    d_cpa_enter_m: float = param(900.0, min=0.0, doc="d_CPA entry criterion (Table 2)")
+    d_cpa_exit_m: float = param(2000.0, min=0.0, doc="d_CPA exit criterion (Table 2)")
+    t_cpa_enter_s: tuple[float, float] = param((0.0, 270.0), doc="t_CPA entry window [low, high] (Table 2)")
+    t_cpa_exit_s: tuple[float, float] = param((-20.0, 290.0), doc="t_CPA exit window [low, high] (Table 2)")
+    t_crit_em_enter_s: float = param(20.0, min=0.0, doc="EM entry: t_crit below this (Table 2)")
+    t_crit_em_exit_s: float = param(25.0, min=0.0, doc="EM exit: t_crit at or above this (Table 2)")
+    d_crit_m: float = param(225.0, min=0.0, doc="critical distance of eq. 11 (not in the paper: mid-level "
+                            "ellipse semi-minor axis y_a of Table 2)")
+    theta_1_deg: float = param(22.5, min=0.0, max=180.0, doc="Fig. 5 head-on half-sector")
+    theta_2_deg: float = param(90.0, min=0.0, max=180.0, doc="Fig. 5 beam")
+    theta_3_deg: float = param(112.5, min=0.0, max=180.0, doc="Fig. 5 overtaking sector (22.5 abaft the beam)")
+    cpa_epsilon_m2ps2: float = param(1e-6, min=0.0, doc="epsilon of eq. 9")
+    min_relative_speed_mps: float = param(0.01, min=0.0, doc="relative speed below which t_CPA = inf")
+    min_target_speed_mps: float = param(0.25, min=0.0, doc="below this a target's course is undefined and "
+                                        "taken as own course (a stopped vessel is overtaken)")
+    hysteresis: bool = param(True, doc="false: exit = not entry (for measuring chattering only)")
+    per_state: dict[str, StateOverride] = param({}, doc="per-state overrides, keys SO/OT/GW/HO")
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.theta_1_deg < self.theta_2_deg < self.theta_3_deg < 180.0:
+            raise ValueError(f"need 0 < theta_1 < theta_2 < theta_3 < 180 deg, got "
+                             f"{self.theta_1_deg}, {self.theta_2_deg}, {self.theta_3_deg}")
+        if self.theta_1_deg + self.theta_3_deg > 180.0:
+            raise ValueError("theta_1 + theta_3 must not exceed 180 deg (course sectors would overlap)")
+        if self.t_crit_em_exit_s < self.t_crit_em_enter_s:
+            raise ValueError(f"t_crit EM exit ({self.t_crit_em_exit_s}) must be >= entry ({self.t_crit_em_enter_s})")
+        unknown = sorted(set(self.per_state) - set(CRITERIA_STATES))
+        if unknown:
+            raise ValueError(f"per_state keys must be among {list(CRITERIA_STATES)}, got {unknown}")
+        for name in CRITERIA_STATES:
+            self.criteria(name)  # validates every resolved set
+
+    def theta_rad(self) -> tuple[float, float, float]:
+        """(theta_1, theta_2, theta_3) in radians."""
+        return (math.radians(self.theta_1_deg), math.radians(self.theta_2_deg), math.radians(self.theta_3_deg))
+
+    def criteria(self, state: str) -> StateCriteria:
+        """The thresholds of ``state`` (SO/OT/GW/HO): the common ones (eqs. 14-15) unless overridden."""
+        o = self.per_state.get(state, StateOverride())
+        return StateCriteria(
+            d_cpa_enter_m=self.d_cpa_enter_m if o.d_cpa_enter_m is None else o.d_cpa_enter_m,
+            d_cpa_exit_m=self.d_cpa_exit_m if o.d_cpa_exit_m is None else o.d_cpa_exit_m,
+            t_cpa_enter_s=self.t_cpa_enter_s if o.t_cpa_enter_s is None else o.t_cpa_enter_s,
+            t_cpa_exit_s=self.t_cpa_exit_s if o.t_cpa_exit_s is None else o.t_cpa_exit_s,
+        )
+
+
+def load_colregs_config(path: str | Path | None = None) -> ColregsConfig:
+    """Section ``colregs`` of ``path`` (default ``config/colregs.yaml``)."""
+    return load(path or CONFIG_DIR / "colregs.yaml", ColregsConfig, section="colregs")

@@ -1,0 +1,119 @@
+"""Scripted kinematic encounters for testing and measuring the interpreter.
+
+A :class:`Mover` sails at constant speed with scheduled constant-rate turns
+(exact circular arcs), so own ship and targets can be placed, run forward in
+lock-step and fed to :class:`~companion.colregs.interpreter.ColregsInterpreter`
+without any simulator. Optional radar-like noise on the target tracks
+(position sigma, uniform course error) for the hysteresis measurements.
+Pure: the caller passes the random generator.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from companion.colregs.interpreter import ColregsInterpreter, ColregsUpdate
+from companion.geo import wrap_pi
+from companion.state import Track, VesselState
+
+
+@dataclass(frozen=True)
+class Turn:
+    """Turn at ``rate_dps`` (deg/s, + starboard) from ``start_s`` until the course has changed by ``by_deg``."""
+
+    start_s: float
+    by_deg: float
+    rate_dps: float = 3.0
+
+
+@dataclass(frozen=True)
+class Mover:
+    """A vessel at (north_m, east_m) at t = 0, course ``course_deg``, speed ``speed_mps``, scripted turns."""
+
+    north_m: float
+    east_m: float
+    course_deg: float
+    speed_mps: float
+    turns: tuple[Turn, ...] = field(default_factory=tuple)
+
+    def at(self, t_s: float) -> tuple[float, float, float]:
+        """(north_m, east_m, course_rad) at time ``t_s`` >= 0."""
+        n, e, chi, t = self.north_m, self.east_m, math.radians(self.course_deg), 0.0
+        u = self.speed_mps
+        for turn in sorted(self.turns, key=lambda x: x.start_s):
+            if t_s <= turn.start_s:
+                break
+            n, e = n + u * (turn.start_s - t) * math.cos(chi), e + u * (turn.start_s - t) * math.sin(chi)
+            t = turn.start_s
+            rate = math.copysign(math.radians(abs(turn.rate_dps)), turn.by_deg)
+            dur = min(abs(turn.by_deg / turn.rate_dps), t_s - t)
+            if abs(rate) > 0.0 and dur > 0.0:
+                chi1 = chi + rate * dur
+                radius = u / rate
+                n, e = n + radius * (math.sin(chi1) - math.sin(chi)), e - radius * (math.cos(chi1) - math.cos(chi))
+                chi = chi1
+            t += dur
+        n, e = n + u * (t_s - t) * math.cos(chi), e + u * (t_s - t) * math.sin(chi)
+        return n, e, wrap_pi(chi)
+
+    def own_state(self, t_s: float) -> VesselState:
+        n, e, chi = self.at(t_s)
+        return VesselState(time_s=t_s, north_m=n, east_m=e, sog_mps=self.speed_mps, cog_rad=chi,
+                           heading_rad=chi, yaw_rate_rps=0.0)
+
+    def track(self, track_id: int, t_s: float, mmsi: int | None = None) -> Track:
+        n, e, chi = self.at(t_s)
+        return Track(track_id=track_id, time_s=t_s, north_m=n, east_m=e,
+                     v_north_mps=self.speed_mps * math.cos(chi), v_east_mps=self.speed_mps * math.sin(chi),
+                     mmsi=mmsi)
+
+
+@dataclass(frozen=True)
+class RadarNoise:
+    """Track noise like Paper F's radar tracks: course error uniform in +-course_deg, position sigma."""
+
+    course_deg: float = 20.0
+    position_sigma_m: float = 6.86
+
+    def apply(self, tr: Track, rng: np.random.Generator) -> Track:
+        dchi = math.radians(rng.uniform(-self.course_deg, self.course_deg))
+        c, s = math.cos(dchi), math.sin(dchi)
+        vn, ve = c * tr.v_north_mps - s * tr.v_east_mps, s * tr.v_north_mps + c * tr.v_east_mps
+        dn, de = rng.normal(0.0, self.position_sigma_m, 2)
+        return Track(track_id=tr.track_id, time_s=tr.time_s, north_m=tr.north_m + dn, east_m=tr.east_m + de,
+                     v_north_mps=vn, v_east_mps=ve, mmsi=tr.mmsi, source="radar")
+
+
+def run_encounter(interp: ColregsInterpreter, own: Mover, targets: Sequence[Mover], *, duration_s: float,
+                  period_s: float = 2.4, noise: RadarNoise | None = None,
+                  rng: np.random.Generator | None = None) -> list[ColregsUpdate]:
+    """Feed the interpreter every ``period_s`` from t = 0 to ``duration_s``; the updates in order."""
+    if noise is not None and rng is None:
+        raise ValueError("noise needs an rng")
+    updates = []
+    for k in range(int(duration_s / period_s) + 1):
+        t = k * period_s
+        tracks = [m.track(i + 1, t) for i, m in enumerate(targets)]
+        if noise is not None:
+            tracks = [noise.apply(tr, rng) for tr in tracks]
+        updates.append(interp.update(own.own_state(t), tracks))
+    return updates
+
+
+def label_sequence(updates: Sequence[ColregsUpdate], track_id: int = 1) -> list[str]:
+    """The distinct consecutive labels of one track (e.g. ['SF', 'GW', 'SF'])."""
+    seq: list[str] = []
+    for u in updates:
+        s = u.situations.get(track_id)
+        if s is not None and (not seq or seq[-1] != s.label.name):
+            seq.append(s.label.name)
+    return seq
+
+
+def count_flips(updates: Sequence[ColregsUpdate], track_id: int = 1) -> int:
+    """Number of label changes of one track."""
+    return max(len(label_sequence(updates, track_id)) - 1, 0)

@@ -1,0 +1,105 @@
+"""Geometric COLREGs situation (Paper I Sec. 4.2.3, Fig. 5; after Tam & Bucknall 2010).
+
+The obstacle's relative bearing beta (bearing to it minus own course) picks a
+bearing sector, its relative course alpha (its course minus own course) picks
+a course sector, and a table gives the geometric situation. Paper I's
+modification of Tam & Bucknall: where the table gives a situation X, the
+geometric situation is SF if t_CPA < 0 (moving away) and X if t_CPA >= 0.
+
+The symmetric angles theta = (theta_1, theta_2, theta_3) = (22.5, 90, 112.5) deg
+bound the sectors. Bearing sectors (half-open, mirror-symmetric)::
+
+    AHEAD  |beta| < th1            STBD_BOW th1 <= beta < th2    STBD_QTR th2 <= beta < th3
+    ASTERN |beta| >= th3           PORT_QTR -th3 < beta <= -th2  PORT_BOW -th2 < beta <= -th1
+
+Course sectors (alpha > 0: the obstacle heads to own ship's starboard)::
+
+    SAME   |alpha| < 180-th3       STBD_1 180-th3 <= alpha < th2  STBD_2 th2 <= alpha < 180-th1
+    RECIP  |alpha| >= 180-th1      PORT_2 -(180-th1) < alpha <= -th2   PORT_1 -th2 < alpha <= -(180-th3)
+
+The figure itself is missing from the thesis text; the table below is our
+reconstruction (see docs/colregs.md): Tam & Bucknall's encounter table, which
+is mirror-symmetric (starboard <-> port swaps GW <-> SO) and, on collision
+courses, consistent between the two vessels (GW <-> SO, HO <-> HO, OT <-> OT).
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+
+import numpy as np
+
+
+class Situation(IntEnum):
+    """Situations (states of the machine, and geometric situations G_i)."""
+
+    SF = 0  # safe
+    OT = 1  # overtaking / being overtaken (Rule 13)
+    HO = 2  # head-on (Rule 14)
+    GW = 3  # give-way (Rules 15, 16)
+    SO = 4  # stand-on (Rule 17, first part)
+    EM = 5  # emergency
+
+
+BEARING_SECTORS = ("AHEAD", "STBD_BOW", "STBD_QTR", "ASTERN", "PORT_QTR", "PORT_BOW")
+COURSE_SECTORS = ("SAME", "STBD_1", "STBD_2", "RECIP", "PORT_2", "PORT_1")
+
+_S = Situation
+#: rows: bearing sector, columns: course sector (situation when approaching, t_CPA >= 0).
+SITUATION_TABLE = np.array([
+    #  SAME   STBD_1 STBD_2 RECIP  PORT_2 PORT_1
+    [_S.OT, _S.SO, _S.SO, _S.HO, _S.GW, _S.GW],  # AHEAD
+    [_S.OT, _S.SF, _S.SF, _S.HO, _S.GW, _S.GW],  # STBD_BOW
+    [_S.OT, _S.SF, _S.SF, _S.SF, _S.GW, _S.GW],  # STBD_QTR
+    [_S.OT, _S.SO, _S.SF, _S.SF, _S.SF, _S.GW],  # ASTERN
+    [_S.OT, _S.SO, _S.SO, _S.SF, _S.SF, _S.SF],  # PORT_QTR
+    [_S.OT, _S.SO, _S.SO, _S.HO, _S.SF, _S.SF],  # PORT_BOW
+], dtype=np.int8)
+
+
+def wrap(angle) -> np.ndarray:
+    """Wrap (rad) to [-pi, pi), elementwise."""
+    return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def bearing_sector(beta_rad, theta_rad: tuple[float, float, float]) -> np.ndarray:
+    """Index into BEARING_SECTORS of relative bearings ``beta_rad`` (wrapped to [-pi, pi))."""
+    th1, th2, th3 = theta_rad
+    b = wrap(beta_rad)
+    a = np.abs(b)
+    stbd = b > 0.0
+    return np.select(
+        [a < th1, a >= th3, (a < th2) & stbd, stbd, a < th2],
+        [0, 3, 1, 2, 5],
+        default=4,
+    ).astype(np.int8)
+
+
+def course_sector(alpha_rad, theta_rad: tuple[float, float, float]) -> np.ndarray:
+    """Index into COURSE_SECTORS of relative courses ``alpha_rad`` (wrapped to [-pi, pi))."""
+    th1, th2, th3 = theta_rad
+    al = wrap(alpha_rad)
+    a = np.abs(al)
+    stbd = al > 0.0
+    return np.select(
+        [a < math.pi - th3, a >= math.pi - th1, (a < th2) & stbd, stbd, a < th2],
+        [0, 3, 1, 2, 5],
+        default=4,
+    ).astype(np.int8)
+
+
+def geometric_situation(beta_rad, alpha_rad, t_cpa_s, theta_rad: tuple[float, float, float]) -> np.ndarray:
+    """G_i of Paper I Fig. 5: the table entry when approaching (t_CPA >= 0), SF when moving away."""
+    table = SITUATION_TABLE[bearing_sector(beta_rad, theta_rad), course_sector(alpha_rad, theta_rad)]
+    return np.where(np.asarray(t_cpa_s) >= 0.0, table, Situation.SF).astype(np.int8)
+
+
+def relative_bearing(own_course_rad, dp_n, dp_e) -> np.ndarray:
+    """Bearing of the target (at dp = p_o - p) relative to own course, in [-pi, pi)."""
+    return wrap(np.arctan2(dp_e, dp_n) - own_course_rad)
+
+
+def relative_course(own_course_rad, target_course_rad) -> np.ndarray:
+    """Target course relative to own course, in [-pi, pi)."""
+    return wrap(np.asarray(target_course_rad) - own_course_rad)

@@ -1,0 +1,29 @@
+# COLREGs interpreter (Paper I Sec. 4.2). Defaults are the paper's values (Table 2, Fig. 5).
+# Degrees, metres, seconds.
+colregs:
+  # Entry criterion, eq. 12: d_CPA < d_cpa_enter_m and t_CPA in t_cpa_enter_s.
+  d_cpa_enter_m: 900.0
+  t_cpa_enter_s: [0.0, 270.0]
+  # Exit criterion, eq. 13: d_CPA >= d_cpa_exit_m or t_CPA outside t_cpa_exit_s.
+  d_cpa_exit_m: 2000.0
+  t_cpa_exit_s: [-20.0, 290.0]
+  # Emergency: enter when t_crit < 20 s and t_CPA > 0; exit when t_crit >= 25 s or t_CPA <= 0.
+  t_crit_em_enter_s: 20.0
+  t_crit_em_exit_s: 25.0
+  # Critical distance of eq. 11. Not given in the paper; our choice: the mid-level moving-obstacle
+  # ellipse semi-minor axis y_a = 225 m of Table 2 (closer than that the mid-level cannot plan around).
+  d_crit_m: 225.0
+  # Fig. 5 sector angles (after Tam & Bucknall 2010).
+  theta_1_deg: 22.5
+  theta_2_deg: 90.0
+  theta_3_deg: 112.5
+  # Eq. 9 epsilon, and the degenerate-case thresholds (our choices, see docs/colregs.md).
+  cpa_epsilon_m2ps2: 1.0e-6
+  min_relative_speed_mps: 0.01
+  min_target_speed_mps: 0.25
+  # false only to measure chattering (exit = not entry).
+  hysteresis: true
+  # Per-state thresholds (Paper I allows them; it uses the same for all): e.g.
+  #   per_state:
+  #     OT: {d_cpa_enter_m: 500.0}
+  per_state: {}

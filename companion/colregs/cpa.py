@@ -40,10 +40,14 @@ class CpaResult:
     t_crit_s: np.ndarray
 
 
+def _arrays(*xs):
+    return tuple(np.asarray(x, dtype=float) for x in xs)
+
+
 def time_to_cpa(dp_n, dp_e, dv_n, dv_e, *, epsilon: float = DEFAULT_EPSILON,
                 min_relative_speed_mps: float = DEFAULT_MIN_RELATIVE_SPEED_MPS) -> np.ndarray:
     """t_CPA = -(dp . dv) / (|dv|^2 + eps) (Paper I eq. 9); +inf for zero relative velocity."""
-    dp_n, dp_e, dv_n, dv_e = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (dp_n, dp_e, dv_n, dv_e)))
+    dp_n, dp_e, dv_n, dv_e = _arrays(dp_n, dp_e, dv_n, dv_e)
     dv2 = dv_n * dv_n + dv_e * dv_e
     t = -(dp_n * dv_n + dp_e * dv_e) / (dv2 + epsilon)
     return np.where(dv2 < min_relative_speed_mps**2, np.inf, t)
@@ -51,10 +55,8 @@ def time_to_cpa(dp_n, dp_e, dv_n, dv_e, *, epsilon: float = DEFAULT_EPSILON,
 
 def distance_at(dp_n, dp_e, dv_n, dv_e, t_s) -> np.ndarray:
     """||dp + t dv|| (Paper I eq. 10 evaluated at ``t_s``); at t = inf the current range."""
-    dp_n, dp_e, dv_n, dv_e, t_s = np.broadcast_arrays(
-        *(np.asarray(x, dtype=float) for x in (dp_n, dp_e, dv_n, dv_e, t_s)))
-    finite = np.isfinite(t_s)
-    t = np.where(finite, t_s, 0.0)
+    dp_n, dp_e, dv_n, dv_e, t_s = _arrays(dp_n, dp_e, dv_n, dv_e, t_s)
+    t = np.where(np.isfinite(t_s), t_s, 0.0)
     return np.hypot(dp_n + t * dv_n, dp_e + t * dv_e)
 
 
@@ -63,7 +65,7 @@ def time_to_critical(dp_n, dp_e, dv_n, dv_e, d_crit_m: float) -> np.ndarray:
 
     0 when already inside d_crit, +inf when the distance never falls to d_crit.
     """
-    dp_n, dp_e, dv_n, dv_e = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (dp_n, dp_e, dv_n, dv_e)))
+    dp_n, dp_e, dv_n, dv_e = _arrays(dp_n, dp_e, dv_n, dv_e)
     a = dv_n * dv_n + dv_e * dv_e
     b = dp_n * dv_n + dp_e * dv_e  # half the linear coefficient
     c = dp_n * dp_n + dp_e * dp_e - d_crit_m * d_crit_m
@@ -71,16 +73,16 @@ def time_to_critical(dp_n, dp_e, dv_n, dv_e, d_crit_m: float) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         t_low = (-b - np.sqrt(np.maximum(disc, 0.0))) / a
     reaches = (a > 0.0) & (disc >= 0.0) & (t_low >= 0.0)
-    t = np.where(reaches, t_low, np.inf)
-    return np.where(c <= 0.0, 0.0, t)
+    return np.where(c <= 0.0, 0.0, np.where(reaches, t_low, np.inf))
 
 
 def cpa(dp_n, dp_e, dv_n, dv_e, *, d_crit_m: float, epsilon: float = DEFAULT_EPSILON,
         min_relative_speed_mps: float = DEFAULT_MIN_RELATIVE_SPEED_MPS) -> CpaResult:
     """Range, t_CPA, d_CPA and t_crit (eqs. 9-11) of targets at ``dp`` moving at ``dv`` relative to own ship."""
+    dp_n, dp_e, dv_n, dv_e = _arrays(dp_n, dp_e, dv_n, dv_e)
     t = time_to_cpa(dp_n, dp_e, dv_n, dv_e, epsilon=epsilon, min_relative_speed_mps=min_relative_speed_mps)
     return CpaResult(
-        range_m=distance_at(dp_n, dp_e, dv_n, dv_e, 0.0),
+        range_m=np.hypot(dp_n, dp_e),
         t_cpa_s=t,
         d_cpa_m=distance_at(dp_n, dp_e, dv_n, dv_e, t),
         t_crit_s=time_to_critical(dp_n, dp_e, dv_n, dv_e, d_crit_m),

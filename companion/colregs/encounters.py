@@ -117,3 +117,40 @@ def label_sequence(updates: Sequence[ColregsUpdate], track_id: int = 1) -> list[
 def count_flips(updates: Sequence[ColregsUpdate], track_id: int = 1) -> int:
     """Number of label changes of one track."""
     return max(len(label_sequence(updates, track_id)) - 1, 0)
+
+
+def on_collision_course(own: Mover, course_deg: float, speed_mps: float, t_meet_s: float,
+                        miss_m: float = 0.0) -> Mover:
+    """A target at ``course_deg``/``speed_mps`` that would pass own ship (sailing straight) at ``t_meet_s``
+    with miss distance ``miss_m`` (sign: side of the relative track, left positive)."""
+    n_o, e_o, chi_o = own.at(t_meet_s)
+    chi = math.radians(course_deg)
+    vn, ve = speed_mps * math.cos(chi), speed_mps * math.sin(chi)
+    dvn, dve = vn - own.speed_mps * math.cos(chi_o), ve - own.speed_mps * math.sin(chi_o)
+    rel = math.hypot(dvn, dve)
+    off_n, off_e = (-dve / rel * miss_m, dvn / rel * miss_m) if rel > 0.0 else (0.0, 0.0)
+    return Mover(n_o + off_n - vn * t_meet_s, e_o + off_e - ve * t_meet_s, course_deg, speed_mps)
+
+
+def flip_statistics(kind: str, seeds: Sequence[int], *, hysteresis: bool, noise: RadarNoise | None = None,
+                    period_s: float = 2.4) -> list[int]:
+    """Label changes per noisy encounter of ``kind`` ('head-on', 'crossing', 'overtaking'), one per seed.
+
+    Own ship 10 m/s north; the target meets it at t = 400 s with a miss distance drawn per seed in
+    [0, 1200] m, so some encounters sit near the d_CPA entry threshold (900 m) where chattering happens.
+    A clean encounter has 2 changes (SF -> X -> SF) or 0 (stays SF).
+    """
+    from companion.colregs.config import ColregsConfig
+
+    noise = noise or RadarNoise()
+    course, speed = {"head-on": (180.0, 10.0), "crossing": (-90.0, 10.0), "overtaking": (0.0, 4.0)}[kind]
+    own = Mover(0.0, 0.0, 0.0, 10.0)
+    flips = []
+    for seed in seeds:
+        rng = np.random.default_rng(seed)
+        miss = float(rng.uniform(0.0, 1200.0))
+        target = on_collision_course(own, course, speed, 400.0, miss)
+        interp = ColregsInterpreter(ColregsConfig(hysteresis=hysteresis))
+        updates = run_encounter(interp, own, [target], duration_s=800.0, period_s=period_s, noise=noise, rng=rng)
+        flips.append(count_flips(updates))
+    return flips

@@ -63,36 +63,41 @@ def wrap(angle) -> np.ndarray:
     return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
 
 
+#: sector index on the port side for the index on the starboard side (mirror image)
+_PORT_OF = np.array([0, 5, 4, 3], dtype=np.int8)
+
+
+def _sector(angle_rad, bounds: tuple[float, float, float]) -> np.ndarray:
+    """0..3 by |angle| against ``bounds`` (lower bounds inclusive), mirrored to 5, 4 on the port side."""
+    ang = wrap(angle_rad)
+    idx = np.searchsorted(np.asarray(bounds), np.abs(ang), side="right").astype(np.int8)
+    return np.where(ang > 0.0, idx, _PORT_OF[idx])
+
+
 def bearing_sector(beta_rad, theta_rad: tuple[float, float, float]) -> np.ndarray:
     """Index into BEARING_SECTORS of relative bearings ``beta_rad`` (wrapped to [-pi, pi))."""
     th1, th2, th3 = theta_rad
-    b = wrap(beta_rad)
-    a = np.abs(b)
-    stbd = b > 0.0
-    return np.select(
-        [a < th1, a >= th3, (a < th2) & stbd, stbd, a < th2],
-        [0, 3, 1, 2, 5],
-        default=4,
-    ).astype(np.int8)
+    return _sector(beta_rad, (th1, th2, th3))
 
 
 def course_sector(alpha_rad, theta_rad: tuple[float, float, float]) -> np.ndarray:
     """Index into COURSE_SECTORS of relative courses ``alpha_rad`` (wrapped to [-pi, pi))."""
     th1, th2, th3 = theta_rad
-    al = wrap(alpha_rad)
-    a = np.abs(al)
-    stbd = al > 0.0
-    return np.select(
-        [a < math.pi - th3, a >= math.pi - th1, (a < th2) & stbd, stbd, a < th2],
-        [0, 3, 1, 2, 5],
-        default=4,
-    ).astype(np.int8)
+    return _sector(alpha_rad, (math.pi - th3, th2, math.pi - th1))
+
+
+def classify(beta_rad, alpha_rad, t_cpa_s, theta_rad: tuple[float, float, float]):
+    """(G_i, bearing sector index, course sector index): the table entry when approaching
+    (t_CPA >= 0), SF when moving away (Paper I Fig. 5)."""
+    b_sec = bearing_sector(beta_rad, theta_rad)
+    c_sec = course_sector(alpha_rad, theta_rad)
+    g = np.where(np.asarray(t_cpa_s) >= 0.0, SITUATION_TABLE[b_sec, c_sec], Situation.SF).astype(np.int8)
+    return g, b_sec, c_sec
 
 
 def geometric_situation(beta_rad, alpha_rad, t_cpa_s, theta_rad: tuple[float, float, float]) -> np.ndarray:
-    """G_i of Paper I Fig. 5: the table entry when approaching (t_CPA >= 0), SF when moving away."""
-    table = SITUATION_TABLE[bearing_sector(beta_rad, theta_rad), course_sector(alpha_rad, theta_rad)]
-    return np.where(np.asarray(t_cpa_s) >= 0.0, table, Situation.SF).astype(np.int8)
+    """G_i of Paper I Fig. 5 (as :func:`classify`, without the sector indices)."""
+    return classify(beta_rad, alpha_rad, t_cpa_s, theta_rad)[0]
 
 
 def relative_bearing(own_course_rad, dp_n, dp_e) -> np.ndarray:

@@ -26,10 +26,8 @@ from companion.colregs.cpa import cpa
 from companion.colregs.geometry import (
     BEARING_SECTORS,
     COURSE_SECTORS,
-    SITUATION_TABLE,
     Situation,
-    bearing_sector,
-    course_sector,
+    classify,
     relative_bearing,
     relative_course,
 )
@@ -210,9 +208,7 @@ class ColregsInterpreter:
         target_course = np.where(speed < cfg.min_target_speed_mps, chi, np.arctan2(arr[:, 3], arr[:, 2]))
         beta = relative_bearing(chi, dp_n, dp_e)
         alpha = relative_course(chi, target_course)
-        b_sec = bearing_sector(beta, self._theta)
-        c_sec = course_sector(alpha, self._theta)
-        geo = np.where(res.t_cpa_s >= 0.0, SITUATION_TABLE[b_sec, c_sec], Situation.SF)
+        geo, b_sec, c_sec = classify(beta, alpha, res.t_cpa_s, self._theta)
 
         out: dict[int, TrackSituation] = {}
         for i, tr in enumerate(tracks):

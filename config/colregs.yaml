@@ -21,7 +21,12 @@ colregs:
   cpa_epsilon_m2ps2: 1.0e-6
   min_relative_speed_mps: 0.01
   min_target_speed_mps: 0.25
-  # false only to measure chattering (exit = not entry).
+  # Not in the paper (our choice): the exit criterion must hold over this long before a state is left,
+  # so one noisy track estimate does not end a situation. With radar-like course noise (+-20 deg) the
+  # paper's machine (0.0) chatters in crossings, because the t_CPA exit margin is only 20 s (270 -> 290 s);
+  # 10 s removes it (docs/colregs.md). Set 0.0 for the paper's machine exactly.
+  exit_confirm_s: 10.0
+  # false only to measure chattering (exit = not entry, immediately).
   hysteresis: true
   # Per-state thresholds (Paper I allows them; it uses the same for all): e.g.
   #   per_state:

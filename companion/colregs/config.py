@@ -69,6 +69,8 @@ class ColregsConfig:
     min_relative_speed_mps: float = param(0.01, min=0.0, doc="relative speed below which t_CPA = inf")
     min_target_speed_mps: float = param(0.25, min=0.0, doc="below this a target's course is undefined and "
                                         "taken as own course (a stopped vessel is overtaken)")
+    exit_confirm_s: float = param(10.0, min=0.0, doc="exit criterion must hold this long before leaving a "
+                                  "state (not in the paper: our anti-chattering choice; 0 = the paper's machine)")
     hysteresis: bool = param(True, doc="false: exit = not entry (for measuring chattering only)")
     per_state: dict[str, StateOverride] = param({}, doc="per-state overrides, keys SO/OT/GW/HO")
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from companion.colregs.config import ColregsConfig
 from companion.colregs.interpreter import ColregsInterpreter, ColregsUpdate
 from companion.geo import wrap_pi
 from companion.state import Track, VesselState
@@ -132,25 +133,27 @@ def on_collision_course(own: Mover, course_deg: float, speed_mps: float, t_meet_
     return Mover(n_o + off_n - vn * t_meet_s, e_o + off_e - ve * t_meet_s, course_deg, speed_mps)
 
 
-def flip_statistics(kind: str, seeds: Sequence[int], *, hysteresis: bool, noise: RadarNoise | None = None,
+#: (course_deg, speed_mps) of the target in :func:`flip_statistics`' encounters; own ship 10 m/s north.
+FLIP_ENCOUNTERS = {"head-on": (180.0, 10.0), "crossing": (-90.0, 10.0), "overtaking": (0.0, 4.0)}
+
+
+def flip_statistics(kind: str, seeds: Sequence[int], config: ColregsConfig, *, noise: RadarNoise | None = None,
                     period_s: float = 2.4) -> list[int]:
-    """Label changes per noisy encounter of ``kind`` ('head-on', 'crossing', 'overtaking'), one per seed.
+    """Label changes per noisy encounter of ``kind`` (a key of FLIP_ENCOUNTERS), one per seed.
 
-    Own ship 10 m/s north; the target meets it at t = 400 s with a miss distance drawn per seed in
-    [0, 1200] m, so some encounters sit near the d_CPA entry threshold (900 m) where chattering happens.
-    A clean encounter has 2 changes (SF -> X -> SF) or 0 (stays SF).
+    The target meets own ship at t = 400 s with a miss distance drawn per seed in [0, 1200] m, so
+    some encounters sit near the d_CPA entry threshold (900 m). Each scan the track gets
+    ``noise`` (default: course uniform in +-20 deg, position sigma 6.86 m). A clean encounter
+    has 2 changes (SF -> X -> SF) or 0 (stays SF).
     """
-    from companion.colregs.config import ColregsConfig
-
     noise = noise or RadarNoise()
-    course, speed = {"head-on": (180.0, 10.0), "crossing": (-90.0, 10.0), "overtaking": (0.0, 4.0)}[kind]
+    course, speed = FLIP_ENCOUNTERS[kind]
     own = Mover(0.0, 0.0, 0.0, 10.0)
     flips = []
     for seed in seeds:
         rng = np.random.default_rng(seed)
-        miss = float(rng.uniform(0.0, 1200.0))
-        target = on_collision_course(own, course, speed, 400.0, miss)
-        interp = ColregsInterpreter(ColregsConfig(hysteresis=hysteresis))
-        updates = run_encounter(interp, own, [target], duration_s=800.0, period_s=period_s, noise=noise, rng=rng)
+        target = on_collision_course(own, course, speed, 400.0, float(rng.uniform(0.0, 1200.0)))
+        updates = run_encounter(ColregsInterpreter(config), own, [target], duration_s=800.0, period_s=period_s,
+                                noise=noise, rng=rng)
         flips.append(count_flips(updates))
     return flips

@@ -11,8 +11,11 @@ States SF, OT, HO, GW, SO, EM. From SF the machine enters
 A non-SF state stays until its exit criterion (eq. 13) holds, then returns to
 SF; at most one transition per evaluation, so any other state is entered at
 the earliest on the next evaluation. The exit thresholds differ from the entry
-ones (hysteresis); with ``hysteresis=False`` exit is the plain negation of
-entry, which is only there to measure how much the hysteresis buys.
+ones (hysteresis). Our addition (the paper is silent): the exit criterion must
+have held at every evaluation over ``exit_confirm_s`` before the machine
+leaves the state, so one noisy estimate does not end a situation (0: the
+paper's machine exactly). With ``hysteresis=False`` exit is the plain, immediate
+negation of entry, which is only there to measure what the hysteresis buys.
 """
 
 from __future__ import annotations
@@ -31,16 +34,18 @@ class Thresholds:
     criteria: dict[Situation, StateCriteria]
     t_crit_em_enter_s: float
     t_crit_em_exit_s: float
+    exit_confirm_s: float = 0.0
 
     @classmethod
     def from_config(cls, config: ColregsConfig) -> Thresholds:
         crit = {Situation[name]: config.criteria(name) for name in CRITERIA_STATES}
-        em_exit = config.t_crit_em_exit_s
+        em_exit, confirm = config.t_crit_em_exit_s, config.exit_confirm_s
         if not config.hysteresis:
             crit = {s: StateCriteria(c.d_cpa_enter_m, c.d_cpa_enter_m, c.t_cpa_enter_s, c.t_cpa_enter_s)
                     for s, c in crit.items()}
-            em_exit = config.t_crit_em_enter_s
-        return cls(criteria=crit, t_crit_em_enter_s=config.t_crit_em_enter_s, t_crit_em_exit_s=em_exit)
+            em_exit, confirm = config.t_crit_em_enter_s, 0.0
+        return cls(criteria=crit, t_crit_em_enter_s=config.t_crit_em_enter_s, t_crit_em_exit_s=em_exit,
+                   exit_confirm_s=confirm)
 
 
 def entry_criterion(c: StateCriteria, d_cpa_m: float, t_cpa_s: float) -> bool:
@@ -66,12 +71,13 @@ def em_exit_criterion(th: Thresholds, t_crit_s: float, t_cpa_s: float) -> bool:
 class SituationMachine:
     """One obstacle's machine. ``step`` returns the new state if it changed, else None."""
 
-    __slots__ = ("thresholds", "state", "since_s")
+    __slots__ = ("thresholds", "state", "since_s", "exiting_since_s")
 
     def __init__(self, thresholds: Thresholds, time_s: float = -math.inf) -> None:
         self.thresholds = thresholds
         self.state = Situation.SF
         self.since_s = time_s
+        self.exiting_since_s: float | None = None  # first evaluation of the current run of exit criteria
 
     def step(self, time_s: float, geometric: Situation, d_cpa_m: float, t_cpa_s: float,
              t_crit_s: float) -> Situation | None:
@@ -79,14 +85,24 @@ class SituationMachine:
         state = self.state
         if state is Situation.SF:
             new = self._entered(geometric, d_cpa_m, t_cpa_s, t_crit_s)
-        elif state is Situation.EM:
-            new = Situation.SF if em_exit_criterion(th, t_crit_s, t_cpa_s) else None
         else:
-            new = Situation.SF if exit_criterion(th.criteria[state], d_cpa_m, t_cpa_s) else None
+            if state is Situation.EM:
+                leaving = em_exit_criterion(th, t_crit_s, t_cpa_s)
+            else:
+                leaving = exit_criterion(th.criteria[state], d_cpa_m, t_cpa_s)
+            if not leaving:
+                self.exiting_since_s = None
+                return None
+            if self.exiting_since_s is None:
+                self.exiting_since_s = time_s
+            if time_s - self.exiting_since_s < th.exit_confirm_s:
+                return None
+            new = Situation.SF
         if new is None:
             return None
         self.state = new
         self.since_s = time_s
+        self.exiting_since_s = None
         return new
 
     def _entered(self, geometric: Situation, d_cpa_m: float, t_cpa_s: float, t_crit_s: float) -> Situation | None:

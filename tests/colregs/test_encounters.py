@@ -175,3 +175,11 @@ def test_per_state_thresholds():
     # ... while a crossing still uses the common thresholds
     assert label_sequence(run_encounter(ColregsInterpreter(cfg), OWN, [_meet(-90, 10)], duration_s=900.0)) \
         == ["SF", "GW", "SF"]
+
+
+def test_em_turning_vessel_at_scan_rate_is_caught_as_ot_first():
+    """Documented limitation of the paper's machine (EM only from SF): evaluated every scan, the same
+    turning vessel is first seen mid-turn on a converging same-direction course and enters OT."""
+    target = Mover(250.0, 250.0, 0.0, 9.5, (Turn(1.0, -100.0, 12.0),))
+    updates = run_encounter(ColregsInterpreter(), OWN, [target], duration_s=200.0, period_s=2.4)
+    assert label_sequence(updates) == ["SF", "OT", "SF"]

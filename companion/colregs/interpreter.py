@@ -198,7 +198,11 @@ class ColregsInterpreter:
         arr = np.array([(tr.north_m + tr.v_north_mps * (t_now - tr.time_s),
                          tr.east_m + tr.v_east_mps * (t_now - tr.time_s),
                          tr.v_north_mps, tr.v_east_mps) for tr in tracks])
+        # Bearings and courses are relative to own course over ground; a (nearly) stopped own ship has no
+        # meaningful course, so its heading is used instead when it has one.
         chi = float(own.cog_rad)
+        if own.sog_mps < cfg.min_target_speed_mps and math.isfinite(getattr(own, "heading_rad", math.nan)):
+            chi = float(own.heading_rad)
         v_n, v_e = own.sog_mps * math.cos(chi), own.sog_mps * math.sin(chi)
         dp_n, dp_e = arr[:, 0] - own.north_m, arr[:, 1] - own.east_m
         speed = np.hypot(arr[:, 2], arr[:, 3])

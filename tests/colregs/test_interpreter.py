@@ -95,3 +95,11 @@ def test_message_formats_and_length():
     huge = dataclasses.replace(s, label=Situation.OT, overtaking=False, d_cpa_m=123456.0, t_cpa_s=123456.0)
     text = format_message(2**31, huge)
     assert len(text) <= 50 and text.startswith("COLREGS 2147483648 OVERTAKEN")
+
+
+def test_stopped_own_ship_uses_its_heading():
+    """Own ship drifting (SOG 0) heading east, target approaching from the east on reciprocal: HO."""
+    own = dataclasses.replace(Mover(0.0, 0.0, 0.0, 0.0).own_state(0.0), heading_rad=math.pi / 2, cog_rad=-2.0)
+    tgt = Track(track_id=1, time_s=0.0, north_m=0.0, east_m=2000.0, v_north_mps=0.0, v_east_mps=-10.0)
+    s = ColregsInterpreter().update(own, [tgt]).situations[1]
+    assert s.label is Situation.HO and s.bearing_sector == "AHEAD"

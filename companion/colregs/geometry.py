@@ -30,6 +30,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from companion.geo import wrap_pi
+
 
 class Situation(IntEnum):
     """Situations (states of the machine, and geometric situations G_i)."""
@@ -59,8 +61,8 @@ SITUATION_TABLE = np.array([
 
 
 def wrap(angle) -> np.ndarray:
-    """Wrap (rad) to [-pi, pi), elementwise."""
-    return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+    """Wrap (rad) to [-pi, pi), elementwise, always as an array (companion.geo.wrap_pi)."""
+    return wrap_pi(np.asarray(angle, dtype=float))
 
 
 #: sector index on the port side for the index on the starboard side (mirror image)

@@ -132,7 +132,7 @@ class SensorNoise:
     def sample(self, time_s: float) -> tuple[float, float, float, float, float, float]:
         """(dn, de, dvn, dve, dpsi, dr) errors at ``time_s``."""
         c = self.config
-        z = self._rng.standard_normal(8)
+        z = self._rng.standard_normal(8).tolist()
         s = c.gnss_pos_bias_std_m
         if self._t_last is None:
             self._bias = [s * z[0], s * z[1]]

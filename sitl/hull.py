@@ -11,7 +11,7 @@ model) written in the velocity relative to the water nu_r = [u, v, r]
 with m11 = m + X_a, m22 = m + Y_a, m33 = I_z + N_a (rigid body plus added
 mass), and the forces
 
-    X = T(n, u) cos(delta) - R(u) - c_xvv v|v| - c_lu_drag u^2 sin^2(delta)
+    X = T(n, u) cos(delta) - R(u) - c_xvv v^2 - c_lu_drag u^2 sin^2(delta)
     Y = -(y_v0 + y_v1 U) v - y_vv v|v| - F_lat
     N = -(n_r0 + n_r1 U + n_r2 U^2) r - n_rr r|r| + l_p F_lat
     F_lat = (T(n, u) + c_lu u|u|) sin(delta)
@@ -142,7 +142,7 @@ class HullModel:
         sd, cd = math.sin(delta_rad), math.cos(delta_rad)
         uu = u * abs(u)
         f_lat = (thrust + self.c_lu * uu) * sd
-        x = thrust * cd - self.resistance_n(u) - self.c_xvv * v * abs(v) - self.c_lud * uu * sd * sd
+        x = thrust * cd - self.resistance_n(u) - self.c_xvv * v * v - self.c_lud * uu * sd * sd
         y = -(self.y_v0 + self.y_v1 * speed) * v - self.y_vv * v * abs(v) - f_lat
         n = (-(self.n_r0 + (self.n_r1 + self.n_r2 * speed) * speed) * r - self.n_rr * r * abs(r)
              + self.l_p * f_lat)

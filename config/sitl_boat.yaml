@@ -16,8 +16,8 @@ boat:
     hump_exponent: 6.0  # p: steepness of the hump rise
     linear_drag_nspm: 20.0  # x_u: linear surge damping, N per m/s (dominates near rest)
     sway_drag_coeff: 50.0  # c_xvv: surge resistance from sideslip, N/(m/s)^2
-    bollard_thrust_n: 14000.0  # T_b: thrust at full rpm and zero speed (225 hp outboard)
-    pitch_speed_mps: 23.7  # u_pitch: advance speed at which thrust vanishes at full rpm
+    bollard_thrust_n: 12000.0  # T_b: thrust at full rpm and zero speed (225 hp outboard)
+    pitch_speed_mps: 25.5  # u_pitch: advance speed at which thrust vanishes at full rpm
     reverse_thrust_frac: 0.4  # reverse thrust efficiency (reverse gear only)
     sway_damping_lin: 300.0  # y_v0: sway damping at rest, N per m/s
     sway_damping_speed: 1200.0  # y_v1: hull lift per speed, N per (m/s)^2
@@ -28,7 +28,7 @@ boat:
     yaw_damping_quad: 20000.0  # n_rr: quadratic yaw damping, N m s^2
     lever_arm_m: 3.6  # l_p: outboard distance aft of the centre of gravity
     lower_unit_lift: 20.0  # c_lu: lower-unit side force per u^2 per sin(delta), N/(m/s)^2
-    lower_unit_drag: 10.0  # c_lu_drag: lower-unit drag per u^2 sin^2(delta), N/(m/s)^2
+    lower_unit_drag: 6.0  # c_lu_drag: lower-unit drag per u^2 sin^2(delta), N/(m/s)^2
   actuators:
     control_delay_s: 0.2  # command transport delay (issue 2: ~0.1-0.3 s)
     throttle_time_constant_s: 0.6  # throttle valve + engine first-order lag

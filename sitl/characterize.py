@@ -194,6 +194,7 @@ def characterize(config: BoatConfig | None = None, out_dir: str | Path | None = 
         out.mkdir(parents=True, exist_ok=True)
         report.figures = [_plot_step(st, out / name) for st, name in
                           zip(steps, ("throttle-step.png", "rudder-step.png"), strict=True)]
+        report.figures.append(_plot_envelope(config, out / "resistance-and-velocity-space.png"))
         (out / "report.md").write_text("# SITL boat characterisation\n\n" + report.to_markdown())
     return report
 
@@ -221,6 +222,44 @@ def _plot_step(st: StepResponse, path: Path) -> Path:
     for a in ax:
         a.grid(True, alpha=0.3)
     fig.suptitle(f"SITL boat: {st.name}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def _plot_envelope(config: BoatConfig, path: Path) -> Path:
+    """Resistance/thrust vs speed with the Froude regions, and the steady (U, r) space (Paper B Fig. 3)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    hull, act = HullModel(config.hull), ActuatorModel(config.actuators)
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
+    u = np.linspace(0.0, 20.0, 300)
+    ax[0].plot(u, [hull.resistance_n(x) / 1e3 for x in u], "k", label="resistance R(u)")
+    for thr in (0.2, 0.4, 0.6, 0.8, 1.0):
+        n = act.rpm_frac(thr)
+        ax[0].plot(u, [hull.thrust_n(n, x) / 1e3 for x in u], lw=0.8, label=f"thrust, throttle {thr:g}")
+    sqrt_gl = 1.0 / hull.inv_sqrt_gl
+    for fn, name in ((0.4, "Fn 0.4"), (1.0, "Fn 1.0")):
+        ax[0].axvline(fn * sqrt_gl, color="grey", ls=":")
+        ax[0].text(fn * sqrt_gl, 0.3, name, rotation=90, fontsize=8)
+    ax[0].set(xlabel="speed through water u [m/s]", ylabel="force [kN]", ylim=(0, 15),
+              title="displacement | semi-displacement | planing")
+    ax[0].legend(fontsize=7)
+    throttles = np.linspace(0.05, 1.0, 12)
+    rudders = np.linspace(0.0, 1.0, 6)
+    grid = [[steady_state(config, t, d) for d in rudders] for t in throttles]
+    for row in grid:
+        ax[1].plot([s.speed_mps for s in row], [s.yaw_rate_rps for s in row], color="tab:orange", lw=0.8)
+    for j in range(len(rudders)):
+        ax[1].plot([g[j].speed_mps for g in grid], [g[j].yaw_rate_rps for g in grid], color="tab:blue", lw=0.8)
+    ax[1].set(xlabel="U [m/s]", ylabel="r [rad/s]",
+              title="steady states: fixed rudder (blue), fixed throttle (orange)")
+    for a in ax:
+        a.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -67,8 +67,8 @@ class HullConfig:
     linear_drag_nspm: float = param(20.0, min=0.0, doc="x_u: linear surge damping, N per m/s (dominates near rest)")
     sway_drag_coeff: float = param(50.0, min=0.0, doc="c_xvv: surge resistance from sideslip, N/(m/s)^2")
     # propeller
-    bollard_thrust_n: float = param(14000.0, min=0.0, doc="T_b: thrust at full rpm and zero speed (225 hp outboard)")
-    pitch_speed_mps: float = param(23.7, min=1.0, max=100.0, doc="u_pitch: advance speed at which thrust vanishes at full rpm")
+    bollard_thrust_n: float = param(12000.0, min=0.0, doc="T_b: thrust at full rpm and zero speed (225 hp outboard)")
+    pitch_speed_mps: float = param(25.5, min=1.0, max=100.0, doc="u_pitch: advance speed at which thrust vanishes at full rpm")
     reverse_thrust_frac: float = param(0.4, min=0.0, max=1.0, doc="reverse thrust efficiency (reverse gear only)")
     # sway
     sway_damping_lin: float = param(300.0, min=0.0, doc="y_v0: sway damping at rest, N per m/s")
@@ -82,7 +82,7 @@ class HullConfig:
     # outboard as rudder
     lever_arm_m: float = param(3.6, min=0.1, max=50.0, doc="l_p: outboard distance aft of the centre of gravity")
     lower_unit_lift: float = param(20.0, min=0.0, doc="c_lu: lower-unit side force per u^2 per sin(delta), N/(m/s)^2")
-    lower_unit_drag: float = param(10.0, min=0.0, doc="c_lu_drag: lower-unit drag per u^2 sin^2(delta), N/(m/s)^2")
+    lower_unit_drag: float = param(6.0, min=0.0, doc="c_lu_drag: lower-unit drag per u^2 sin^2(delta), N/(m/s)^2")
 
     def __post_init__(self):
         if self.waterline_length_m > self.length_m:

@@ -31,7 +31,7 @@ def test_report_has_top_speed_turns_and_table(report):
 
 def test_step_responses_are_plotted_and_physical(report):
     rep, out = report
-    assert [f.name for f in rep.figures] == ["throttle-step.png", "rudder-step.png"]
+    assert [f.name for f in rep.figures] == ["throttle-step.png", "rudder-step.png", "resistance-and-velocity-space.png"]
     for f in rep.figures:
         assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f.stat().st_size > 10_000
     thr, rud = rep.steps

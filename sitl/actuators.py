@@ -67,14 +67,14 @@ class ActuatorModel:
         n = self.idle + (1.0 - self.idle) * shaped
         return n if throttle >= 0.0 else -n
 
-    def throttle_dot(self, throttle: float, throttle_cmd: float) -> float:
-        return (throttle_cmd - throttle) * self.inv_tau_thr
-
-    def servo_derivatives(self, delta: float, delta_rate: float, delta_cmd: float) -> tuple[float, float]:
-        """(delta_dot, delta_ddot) of the rate-limited PD hydraulic servo."""
+    def derivatives(self, throttle: float, delta: float, delta_rate: float, throttle_cmd: float,
+                    delta_cmd: float) -> tuple[float, float, float, float]:
+        """(n, thr_dot, delta_dot, delta_ddot): engine speed fraction for the actual throttle, the
+        throttle lag, and the rate-limited PD hydraulic servo."""
         w_cmd = self.kp * (delta_cmd - delta) - self.kd * delta_rate
         w_cmd = min(max(w_cmd, -self.rate_max), self.rate_max)
-        return delta_rate, (w_cmd - delta_rate) * self.inv_tau_h
+        return (self.rpm_frac(throttle), (throttle_cmd - throttle) * self.inv_tau_thr,
+                delta_rate, (w_cmd - delta_rate) * self.inv_tau_h)
 
     def limit_servo(self, delta: float, delta_rate: float) -> tuple[float, float]:
         """Mechanical stops and the valve rate limit (applied after each integration step)."""

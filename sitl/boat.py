@@ -189,29 +189,32 @@ class Boat:
                              t.v_east_mps + dve, wrap_pi(t.heading_rad + dpsi), t.yaw_rate_rps + dr)
 
     # -- integration -----------------------------------------------------------------------------
-    def _derivatives(self, x: list[float], thr_cmd: float, delta_cmd: float,
-                     fx: float, fy: float, fn: float) -> list[float]:
-        _, _, psi, u, v, r, thr, delta, ddelta = x
-        act = self.actuators
+    def _derivatives(self, psi: float, u: float, v: float, r: float, thr: float, delta: float,
+                     ddelta: float, thr_cmd: float, delta_cmd: float, fx: float, fy: float,
+                     fn: float) -> tuple[float, ...]:
+        """Time derivatives of the state (n, e, psi, u, v, r, thr, delta, delta_rate)."""
+        rpm, thr_dot, d_dot, dd_dot = self.actuators.derivatives(thr, delta, ddelta, thr_cmd, delta_cmd)
+        u_dot, v_dot, r_dot = self.hull.accelerations(u, v, r, rpm, delta, fx, fy, fn)
         c, s = math.cos(psi), math.sin(psi)
-        u_dot, v_dot, r_dot = self.hull.accelerations(u, v, r, act.rpm_frac(thr), delta, fx, fy, fn)
-        d_dot, dd_dot = act.servo_derivatives(delta, ddelta, delta_cmd)
-        return [c * u - s * v + self._vc_n, s * u + c * v + self._vc_e, r, u_dot, v_dot, r_dot,
-                act.throttle_dot(thr, thr_cmd), d_dot, dd_dot]
+        return (c * u - s * v + self._vc_n, s * u + c * v + self._vc_e, r, u_dot, v_dot, r_dot,
+                thr_dot, d_dot, dd_dot)
 
     def _substep(self, h: float) -> None:
+        """One classical RK4 step; commands (after the delay) and sea-state forces held over it."""
         thr_cmd, steer_cmd = self._delay.at(self._k)
-        delta_cmd = steer_cmd * self.actuators.delta_max
-        fx, fy, fn = self.disturbance.force
-        x = self._x
+        cmd = (thr_cmd, steer_cmd * self.actuators.delta_max, *self.disturbance.force)
         f = self._derivatives
-        k1 = f(x, thr_cmd, delta_cmd, fx, fy, fn)
+        n, e, psi, u, v, r, thr, d, dd = self._x
         h2 = 0.5 * h
-        k2 = f([a + h2 * b for a, b in zip(x, k1, strict=True)], thr_cmd, delta_cmd, fx, fy, fn)
-        k3 = f([a + h2 * b for a, b in zip(x, k2, strict=True)], thr_cmd, delta_cmd, fx, fy, fn)
-        k4 = f([a + h * b for a, b in zip(x, k3, strict=True)], thr_cmd, delta_cmd, fx, fy, fn)
+        k1 = f(psi, u, v, r, thr, d, dd, *cmd)
+        k2 = f(psi + h2 * k1[2], u + h2 * k1[3], v + h2 * k1[4], r + h2 * k1[5], thr + h2 * k1[6],
+               d + h2 * k1[7], dd + h2 * k1[8], *cmd)
+        k3 = f(psi + h2 * k2[2], u + h2 * k2[3], v + h2 * k2[4], r + h2 * k2[5], thr + h2 * k2[6],
+               d + h2 * k2[7], dd + h2 * k2[8], *cmd)
+        k4 = f(psi + h * k3[2], u + h * k3[3], v + h * k3[4], r + h * k3[5], thr + h * k3[6],
+               d + h * k3[7], dd + h * k3[8], *cmd)
         h6 = h / 6.0
-        x = [a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=True)]
+        x = [a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(self._x, k1, k2, k3, k4, strict=True)]
         if x[2] >= math.pi:
             x[2] -= _TWO_PI
         elif x[2] < -math.pi:

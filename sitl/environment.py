@@ -109,15 +109,22 @@ class Disturbance:
         if self._k >= len(self._block):
             self._block = self._rng.standard_normal((_BLOCK, 6)).tolist()
             self._k = 0
-        xi = self._block[self._k]
+        z0, z1, z2, z3, z4, z5 = self._block[self._k]
         self._k += 1
         a_w, b, a_g = self._a_w, self._b, self._a_g
+        iw, ig = self._in_w, self._in_g
         x, y, g = self._x, self._y, self._g
-        for i in range(3):
-            x[i] = a_w * x[i] + self._in_w[i] * xi[i]
-            y[i] = b * y[i] + (1.0 - b) * x[i]
-            g[i] = a_g * g[i] + self._in_g[i] * xi[3 + i]
-        self._update()
+        # unrolled over the channels X, Y, N (this runs 100 times per simulated second)
+        x[0] = a_w * x[0] + iw[0] * z0
+        x[1] = a_w * x[1] + iw[1] * z1
+        x[2] = a_w * x[2] + iw[2] * z2
+        y[0] = b * y[0] + (1.0 - b) * x[0]
+        y[1] = b * y[1] + (1.0 - b) * x[1]
+        y[2] = b * y[2] + (1.0 - b) * x[2]
+        g[0] = a_g * g[0] + ig[0] * z3
+        g[1] = a_g * g[1] + ig[1] * z4
+        g[2] = a_g * g[2] + ig[2] * z5
+        self.force = (y[0] + g[0], y[1] + g[1], y[2] + g[2])
 
 
 class SensorNoise:

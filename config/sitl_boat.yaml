@@ -48,11 +48,12 @@ boat:
       wave_surge_std_n: 150.0
       wave_sway_std_n: 250.0
       wave_yaw_std_nm: 200.0
-      wave_correlation_s: 1.0  # T_w: correlation time of the wave forces
-      wave_smoothing_s: 0.3  # T_s, band limit of the wave forces
-      gust_surge_std_n: 80.0
-      gust_sway_std_n: 120.0
-      gust_yaw_std_nm: 100.0
+      wave_period_s: 3.0  # T_p: peak period of the wave forces (slight sea)
+      wave_damping: 0.2  # zeta: relative damping = width of the wave band
+      wave_smoothing_s: 0.25  # T_s: first-order low-pass on the wave force
+      gust_surge_std_n: 40.0
+      gust_sway_std_n: 60.0
+      gust_yaw_std_nm: 60.0
       gust_correlation_s: 20.0  # T_g of the wind gusts
     sensors:
       gnss_pos_bias_std_m: 0.3  # Gauss-Markov part of the position error

@@ -4,10 +4,15 @@
   Paper I use 1-2.5 m/s); velocity over ground = R(psi) nu_r + V_c.
 * Wind/wave disturbance: band-limited random forces [X, Y, N] on the hull
   (Paper B eq. 1b tau_wind + tau_wave). Each channel is the sum of a wave
-  band (Ornstein-Uhlenbeck process of correlation time T_w, smoothed by a
-  first-order filter T_s, so the force is continuous with a spectrum rolling
-  off as 1/omega^2 above 1/T_s) and a slow gust process (OU, T_g). Exact
-  discretisation per integration substep; Gaussian numbers are drawn in blocks
+  force and a wind-gust force. The wave force is white noise through the
+  linear second-order wave-response filter of Fossen (Handbook of Marine
+  Craft Hydrodynamics, Sec. 8.2.5), h(s) = K s / (s^2 + 2 zeta w0 s + w0^2),
+  a band-pass around the peak wave frequency w0 = 2 pi / T_p with no DC part
+  (first-order wave forces oscillate, they do not push the boat away),
+  followed by a first-order low-pass T_s so that the force is smooth; the
+  gust force is a slow Ornstein-Uhlenbeck process (correlation time T_g).
+  Stepped once per integration substep (semi-implicit Euler for the wave
+  filter, exact for the OU); Gaussian numbers are drawn in blocks
   at fixed substep indices, so the forces do not depend on how a caller splits
   time into step() calls. ``calm`` has no forces and draws nothing.
 * Sensors: GNSS position error = Gauss-Markov (sigma, T) + white; GNSS
@@ -34,11 +39,12 @@ class SeaStateForces:
     wave_surge_std_n: float = param(150.0, min=0.0)
     wave_sway_std_n: float = param(250.0, min=0.0)
     wave_yaw_std_nm: float = param(200.0, min=0.0)
-    wave_correlation_s: float = param(1.0, min=0.05, max=60.0, doc="T_w: correlation time of the wave forces")
-    wave_smoothing_s: float = param(0.3, min=0.01, max=10.0, doc="T_s, band limit of the wave forces")
-    gust_surge_std_n: float = param(80.0, min=0.0)
-    gust_sway_std_n: float = param(120.0, min=0.0)
-    gust_yaw_std_nm: float = param(100.0, min=0.0)
+    wave_period_s: float = param(3.0, min=0.5, max=30.0, doc="T_p: peak period of the wave forces (slight sea)")
+    wave_damping: float = param(0.2, min=0.01, max=1.0, doc="zeta: relative damping = width of the wave band")
+    wave_smoothing_s: float = param(0.25, min=0.01, max=5.0, doc="T_s: first-order low-pass on the wave force")
+    gust_surge_std_n: float = param(40.0, min=0.0)
+    gust_sway_std_n: float = param(60.0, min=0.0)
+    gust_yaw_std_nm: float = param(60.0, min=0.0)
     gust_correlation_s: float = param(20.0, min=0.1, max=600.0, doc="T_g of the wind gusts")
 
 
@@ -81,26 +87,28 @@ class Disturbance:
         f = getattr(config, config.sea_state)
         self._rng = rng
         h = substep_s
-        tw, ts, tg = f.wave_correlation_s, f.wave_smoothing_s, f.gust_correlation_s
-        self._a_w, self._b = math.exp(-h / tw), math.exp(-h / ts)
-        self._a_g = math.exp(-h / tg)
-        # OU std so that the smoothed wave force has the configured std: var_y = var_x T_w / (T_w + T_s)
-        wave = np.array([f.wave_surge_std_n, f.wave_sway_std_n, f.wave_yaw_std_nm]) * math.sqrt((tw + ts) / tw)
-        gust = np.array([f.gust_surge_std_n, f.gust_sway_std_n, f.gust_yaw_std_nm])
-        self._in_w = (wave * math.sqrt(1.0 - self._a_w**2)).tolist()
-        self._in_g = (gust * math.sqrt(1.0 - self._a_g**2)).tolist()
-        x0 = rng.standard_normal(6)
-        self._x = (wave * x0[:3]).tolist()  # OU wave state
-        self._y = list(self._x)  # smoothed wave force
-        self._g = (gust * x0[3:]).tolist()  # gusts
-        self._block = np.empty((0, 6))
+        self._h = h
+        w0, zeta = 2.0 * math.pi / f.wave_period_s, f.wave_damping
+        self._w0sq_h, self._damp_h = w0 * w0 * h, 2.0 * zeta * w0 * h
+        self._a_g = math.exp(-h / f.gust_correlation_s)
+        self._b = math.exp(-h / f.wave_smoothing_s)
+        # the low-pass attenuates the band by ~|H(j w0)|; compensate so the std stays as configured
+        self._gain = math.hypot(1.0, w0 * f.wave_smoothing_s)
+        wave = [f.wave_surge_std_n, f.wave_sway_std_n, f.wave_yaw_std_nm]
+        gust = [f.gust_surge_std_n, f.gust_sway_std_n, f.gust_yaw_std_nm]
+        # white-noise intensity q giving std(x2) = std: var(x2) = q^2 / (4 zeta w0); per step q sqrt(h)
+        self._in_w = [sd * math.sqrt(4.0 * zeta * w0 * h) for sd in wave]
+        self._in_g = [sd * math.sqrt(1.0 - self._a_g**2) for sd in gust]
+        z = rng.standard_normal(9).tolist()  # start in the stationary distribution
+        self._x1 = [sd / w0 * zi for sd, zi in zip(wave, z[0:3], strict=True)]  # filter state (N s)
+        self._x2 = [sd * zi for sd, zi in zip(wave, z[3:6], strict=True)]  # band-pass output (N, N m)
+        self._y = [x / self._gain for x in self._x2]  # low-passed
+        self._g = [sd * zi for sd, zi in zip(gust, z[6:9], strict=True)]  # gust force
+        self._block: list[list[float]] = []
         self._k = 0
-        self.std = tuple(math.hypot(w, g) for w, g in zip(
-            (f.wave_surge_std_n, f.wave_sway_std_n, f.wave_yaw_std_nm), gust.tolist(), strict=True))
-        self._update()
-
-    def _update(self) -> None:
-        self.force = (self._y[0] + self._g[0], self._y[1] + self._g[1], self._y[2] + self._g[2])
+        #: stationary standard deviation of each force channel (X N, Y N, N N m)
+        self.std = tuple(math.hypot(w, g) for w, g in zip(wave, gust, strict=True))
+        self.force = tuple(self._gain * y + g for y, g in zip(self._y, self._g, strict=True))
 
     def advance(self) -> None:
         """Move the forces on by one substep."""
@@ -111,20 +119,24 @@ class Disturbance:
             self._k = 0
         z0, z1, z2, z3, z4, z5 = self._block[self._k]
         self._k += 1
-        a_w, b, a_g = self._a_w, self._b, self._a_g
+        w0sq_h, damp_h, h, a_g = self._w0sq_h, self._damp_h, self._h, self._a_g
         iw, ig = self._in_w, self._in_g
-        x, y, g = self._x, self._y, self._g
+        x1, x2, y, g, b = self._x1, self._x2, self._y, self._g, self._b
         # unrolled over the channels X, Y, N (this runs 100 times per simulated second)
-        x[0] = a_w * x[0] + iw[0] * z0
-        x[1] = a_w * x[1] + iw[1] * z1
-        x[2] = a_w * x[2] + iw[2] * z2
-        y[0] = b * y[0] + (1.0 - b) * x[0]
-        y[1] = b * y[1] + (1.0 - b) * x[1]
-        y[2] = b * y[2] + (1.0 - b) * x[2]
+        x2[0] += -w0sq_h * x1[0] - damp_h * x2[0] + iw[0] * z0
+        x2[1] += -w0sq_h * x1[1] - damp_h * x2[1] + iw[1] * z1
+        x2[2] += -w0sq_h * x1[2] - damp_h * x2[2] + iw[2] * z2
+        x1[0] += h * x2[0]
+        x1[1] += h * x2[1]
+        x1[2] += h * x2[2]
+        y[0] = b * y[0] + (1.0 - b) * x2[0]
+        y[1] = b * y[1] + (1.0 - b) * x2[1]
+        y[2] = b * y[2] + (1.0 - b) * x2[2]
         g[0] = a_g * g[0] + ig[0] * z3
         g[1] = a_g * g[1] + ig[1] * z4
         g[2] = a_g * g[2] + ig[2] * z5
-        self.force = (y[0] + g[0], y[1] + g[1], y[2] + g[2])
+        k = self._gain
+        self.force = (k * y[0] + g[0], k * y[1] + g[1], k * y[2] + g[2])
 
 
 class SensorNoise:

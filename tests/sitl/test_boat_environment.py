@@ -107,8 +107,10 @@ def test_slight_sea_gives_bounded_nonzero_disturbance(config):
     std = np.array(boat.disturbance.std)
     assert np.all(f.std(axis=0) > 0.3 * std) and np.all(f.std(axis=0) < 2.0 * std)
     assert np.all(np.abs(f).max(axis=0) < 6.0 * std)
-    # band-limited: no jumps between 0.1 s samples larger than a fraction of the std
-    assert np.all(np.abs(np.diff(f, axis=0)).max(axis=0) < 1.0 * std)
+    # band-limited around the 3 s wave period: 0.1 s increments as small as those of a smooth
+    # oscillation (omega0 * 0.1 s * std = 0.21 std), no white-noise jumps
+    jumps = np.diff(f, axis=0)
+    assert np.all(jumps.std(axis=0) < 0.35 * std) and np.all(np.abs(jumps).max(axis=0) < 1.5 * std)
     # the boat is shaken but keeps going: small yaw-rate and speed fluctuations
     assert 1e-3 < np.std(rates) < 0.03
     assert 0.02 < np.std(speeds) < 0.5 and abs(np.mean(speeds) - 10.0) < 0.3

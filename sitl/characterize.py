@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq, fsolve
 
+from companion.config import ConfigError, read_yaml
 from sitl.actuators import ActuatorModel
 from sitl.boat import Boat, BoatConfig, load_boat_config, trim_throttle
 from sitl.hull import HullModel
@@ -266,17 +267,38 @@ def _plot_envelope(config: BoatConfig, path: Path) -> Path:
     return path
 
 
+def boat_config_from(path: str | Path | None) -> BoatConfig:
+    """The boat config named by ``path``: a YAML with a ``boat`` section (config/sitl_boat.yaml),
+    or a SITL config whose ``sitl.boat_config_file`` names one ('' = the default file)."""
+    if path is None:
+        return load_boat_config()
+    data = read_yaml(path)
+    if "boat" in data:
+        return load_boat_config(path)
+    sitl = data.get("sitl")
+    if isinstance(sitl, dict) and "boat_config_file" in sitl:
+        return load_boat_config(sitl["boat_config_file"] or None)
+    raise ConfigError(f"{path}: no 'boat' section and no 'sitl.boat_config_file' to take the boat from")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", type=Path, default=None, help="boat YAML (default config/sitl_boat.yaml)")
-    parser.add_argument("--out", type=Path, default=None, help="folder for report.md and the step plots")
+    parser.add_argument("--config", type=Path, default=None,
+                        help="boat YAML (section 'boat'), or SITL YAML naming one (default config/sitl_boat.yaml)")
+    parser.add_argument("--out", type=Path, default=None, help="folder for report.md and the figures")
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Print the characterisation (Markdown); write files with --out."""
-    parser = argparse.ArgumentParser(prog="sitl.characterize", description=__doc__.splitlines()[0])
-    add_arguments(parser)
-    args = parser.parse_args(argv)
-    report = characterize(load_boat_config(args.config), args.out)
+def main(argv: list[str] | None = None, *, out: str | Path | None = None,
+         config: str | Path | None = None) -> int:
+    """Print the characterisation (Markdown); write report.md and figures to ``--out``.
+
+    Called either with command-line ``argv`` or, from ``companion sitl --characterize``, with
+    ``out`` and ``config`` keywords (``argv`` is then ignored)."""
+    if out is None and config is None:
+        parser = argparse.ArgumentParser(prog="sitl.characterize", description=__doc__.splitlines()[0])
+        add_arguments(parser)
+        args = parser.parse_args(argv)
+        out, config = args.out, args.config
+    report = characterize(boat_config_from(config), out)
     print(report.to_markdown(), end="")
     for f in report.figures:
         print(f"wrote {f}")

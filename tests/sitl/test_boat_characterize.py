@@ -4,7 +4,9 @@ import math
 
 import pytest
 
-from sitl.characterize import TABLE_RUDDERS, TABLE_THROTTLES, characterize, main
+from companion.config import ConfigError
+from sitl.boat import BoatConfig
+from sitl.characterize import TABLE_RUDDERS, TABLE_THROTTLES, boat_config_from, characterize, main
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +44,23 @@ def test_step_responses_are_plotted_and_physical(report):
     assert rud.sog_mps[-1] < rud.sog_mps[0] - 0.5  # speed loss in the turn
 
 
-def test_main_prints_the_table(capsys):
-    assert main([]) == 0
+def test_main_as_called_by_companion_sitl_prints_and_writes(capsys, tmp_path):
+    assert main(out=tmp_path / "c", config=None) == 0  # companion sitl --characterize --out DIR
     printed = capsys.readouterr().out
-    assert "Top speed" in printed and "rudder 0.25" in printed
+    assert "Top speed" in printed and "rudder 0.25" in printed and "rudder-step.png" in printed
+    assert (tmp_path / "c" / "report.md").read_text().count("|") > 100
+
+
+def test_boat_config_comes_from_a_boat_or_a_sitl_yaml(tmp_path):
+    boat = tmp_path / "boat.yaml"
+    boat.write_text("boat:\n  hull:\n    bollard_thrust_n: 9000.0\n")
+    assert boat_config_from(boat).hull.bollard_thrust_n == 9000.0
+    sitl = tmp_path / "sitl.yaml"
+    sitl.write_text(f"sitl:\n  boat_config_file: {boat}\n")
+    assert boat_config_from(sitl).hull.bollard_thrust_n == 9000.0
+    sitl.write_text("sitl:\n  boat_config_file: ''\n")
+    assert boat_config_from(sitl) == BoatConfig()
+    other = tmp_path / "other.yaml"
+    other.write_text("radar: {}\n")
+    with pytest.raises(ConfigError, match="no 'boat' section"):
+        boat_config_from(other)

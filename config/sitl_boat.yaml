@@ -45,21 +45,21 @@ boat:
     current_direction_deg: 0.0  # direction it flows towards, from north
     sea_state: calm  # calm: no disturbance; slight: random forces
     slight:
-      wave_surge_std_n: 150.0
-      wave_sway_std_n: 250.0
-      wave_yaw_std_nm: 200.0
+      wave_surge_std_n: 150.0  # std of the wave surge force X, N
+      wave_sway_std_n: 250.0  # std of the wave sway force Y, N
+      wave_yaw_std_nm: 200.0  # std of the wave yaw moment N, N m
       wave_period_s: 3.0  # T_p: peak period of the wave forces (slight sea)
       wave_damping: 0.2  # zeta: relative damping = width of the wave band
       wave_smoothing_s: 0.25  # T_s: first-order low-pass on the wave force
-      gust_surge_std_n: 40.0
-      gust_sway_std_n: 60.0
-      gust_yaw_std_nm: 60.0
+      gust_surge_std_n: 40.0  # std of the gust surge force, N
+      gust_sway_std_n: 60.0  # std of the gust sway force, N
+      gust_yaw_std_nm: 60.0  # std of the gust yaw moment, N m
       gust_correlation_s: 20.0  # T_g of the wind gusts
     sensors:
       gnss_pos_bias_std_m: 0.3  # Gauss-Markov part of the position error
       gnss_pos_bias_time_s: 30.0  # its correlation time
-      gnss_pos_white_std_m: 0.05
-      gnss_vel_std_mps: 0.05
-      heading_std_deg: 0.2
-      yaw_rate_std_dps: 0.2
+      gnss_pos_white_std_m: 0.05  # white part of the position error (per axis)
+      gnss_vel_std_mps: 0.05  # GNSS velocity noise (per axis)
+      heading_std_deg: 0.2  # compass (GNSS dual-antenna) heading noise
+      yaw_rate_std_dps: 0.2  # gyro yaw-rate noise
   substep_s: 0.01  # fixed RK4 integration step (100 Hz)

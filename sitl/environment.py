@@ -36,15 +36,15 @@ _BLOCK = 1024
 class SeaStateForces:
     """Standard deviations and time constants of the random forces of one sea state."""
 
-    wave_surge_std_n: float = param(150.0, min=0.0)
-    wave_sway_std_n: float = param(250.0, min=0.0)
-    wave_yaw_std_nm: float = param(200.0, min=0.0)
+    wave_surge_std_n: float = param(150.0, min=0.0, doc="std of the wave surge force X, N")
+    wave_sway_std_n: float = param(250.0, min=0.0, doc="std of the wave sway force Y, N")
+    wave_yaw_std_nm: float = param(200.0, min=0.0, doc="std of the wave yaw moment N, N m")
     wave_period_s: float = param(3.0, min=0.5, max=30.0, doc="T_p: peak period of the wave forces (slight sea)")
     wave_damping: float = param(0.2, min=0.01, max=1.0, doc="zeta: relative damping = width of the wave band")
     wave_smoothing_s: float = param(0.25, min=0.01, max=5.0, doc="T_s: first-order low-pass on the wave force")
-    gust_surge_std_n: float = param(40.0, min=0.0)
-    gust_sway_std_n: float = param(60.0, min=0.0)
-    gust_yaw_std_nm: float = param(60.0, min=0.0)
+    gust_surge_std_n: float = param(40.0, min=0.0, doc="std of the gust surge force, N")
+    gust_sway_std_n: float = param(60.0, min=0.0, doc="std of the gust sway force, N")
+    gust_yaw_std_nm: float = param(60.0, min=0.0, doc="std of the gust yaw moment, N m")
     gust_correlation_s: float = param(20.0, min=0.1, max=600.0, doc="T_g of the wind gusts")
 
 
@@ -54,10 +54,10 @@ class SensorNoiseConfig:
 
     gnss_pos_bias_std_m: float = param(0.3, min=0.0, doc="Gauss-Markov part of the position error")
     gnss_pos_bias_time_s: float = param(30.0, min=0.1, doc="its correlation time")
-    gnss_pos_white_std_m: float = param(0.05, min=0.0)
-    gnss_vel_std_mps: float = param(0.05, min=0.0)
-    heading_std_deg: float = param(0.2, min=0.0)
-    yaw_rate_std_dps: float = param(0.2, min=0.0)
+    gnss_pos_white_std_m: float = param(0.05, min=0.0, doc="white part of the position error (per axis)")
+    gnss_vel_std_mps: float = param(0.05, min=0.0, doc="GNSS velocity noise (per axis)")
+    heading_std_deg: float = param(0.2, min=0.0, doc="compass (GNSS dual-antenna) heading noise")
+    yaw_rate_std_dps: float = param(0.2, min=0.0, doc="gyro yaw-rate noise")
 
 
 @dataclass(frozen=True)

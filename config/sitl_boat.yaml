@@ -25,7 +25,7 @@ boat:
     yaw_damping_lin: 2000.0  # n_r0: yaw damping at rest, N m s
     yaw_damping_speed: 300.0  # n_r1: yaw damping per speed, N m s per m/s
     yaw_damping_speed2: 400.0  # n_r2: yaw damping per speed^2, N m s per (m/s)^2
-    yaw_damping_quad: 20000.0  # n_rr: quadratic yaw damping, N m s^2
+    yaw_damping_quad: 40000.0  # n_rr: quadratic yaw damping, N m s^2
     lever_arm_m: 3.6  # l_p: outboard distance aft of the centre of gravity
     lower_unit_lift: 20.0  # c_lu: lower-unit side force per u^2 per sin(delta), N/(m/s)^2
     lower_unit_drag: 6.0  # c_lu_drag: lower-unit drag per u^2 sin^2(delta), N/(m/s)^2

@@ -78,7 +78,7 @@ class HullConfig:
     yaw_damping_lin: float = param(2000.0, min=0.0, doc="n_r0: yaw damping at rest, N m s")
     yaw_damping_speed: float = param(300.0, min=0.0, doc="n_r1: yaw damping per speed, N m s per m/s")
     yaw_damping_speed2: float = param(400.0, min=0.0, doc="n_r2: yaw damping per speed^2, N m s per (m/s)^2")
-    yaw_damping_quad: float = param(20000.0, min=0.0, doc="n_rr: quadratic yaw damping, N m s^2")
+    yaw_damping_quad: float = param(40000.0, min=0.0, doc="n_rr: quadratic yaw damping, N m s^2")
     # outboard as rudder
     lever_arm_m: float = param(3.6, min=0.1, max=50.0, doc="l_p: outboard distance aft of the centre of gravity")
     lower_unit_lift: float = param(20.0, min=0.0, doc="c_lu: lower-unit side force per u^2 per sin(delta), N/(m/s)^2")

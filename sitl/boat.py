@@ -53,8 +53,23 @@ def load_boat_config(path: str | Path | None = None) -> BoatConfig:
     return load(path or DEFAULT_CONFIG_PATH, BoatConfig, section="boat")
 
 
+class _OverGround:
+    """SOG and COG from the NED velocity over ground (v_north_mps, v_east_mps)."""
+
+    v_north_mps: float
+    v_east_mps: float
+
+    @property
+    def sog_mps(self) -> float:
+        return math.hypot(self.v_north_mps, self.v_east_mps)
+
+    @property
+    def cog_rad(self) -> float:
+        return math.atan2(self.v_east_mps, self.v_north_mps)
+
+
 @dataclass(frozen=True)
-class BoatTruth:
+class BoatTruth(_OverGround):
     """Exact boat state. NED position, heading psi, body velocities through the water (u, v),
     yaw rate r, velocity over ground (incl. current), SOG U and COG chi, actuator states."""
 
@@ -76,14 +91,6 @@ class BoatTruth:
     disturbance: tuple[float, float, float] = (0.0, 0.0, 0.0)  # sea-state forces X [N], Y [N], N [N m]
 
     @property
-    def sog_mps(self) -> float:
-        return math.hypot(self.v_north_mps, self.v_east_mps)
-
-    @property
-    def cog_rad(self) -> float:
-        return math.atan2(self.v_east_mps, self.v_north_mps)
-
-    @property
     def speed_through_water_mps(self) -> float:
         return math.hypot(self.surge_mps, self.sway_mps)
 
@@ -94,7 +101,7 @@ class BoatTruth:
 
 
 @dataclass(frozen=True)
-class SensorReading:
+class SensorReading(_OverGround):
     """What the autopilot's sensors report (noisy), in the local NED frame."""
 
     time_s: float
@@ -104,14 +111,6 @@ class SensorReading:
     v_east_mps: float
     heading_rad: float
     yaw_rate_rps: float
-
-    @property
-    def sog_mps(self) -> float:
-        return math.hypot(self.v_north_mps, self.v_east_mps)
-
-    @property
-    def cog_rad(self) -> float:
-        return math.atan2(self.v_east_mps, self.v_north_mps)
 
 
 class Boat:

@@ -152,8 +152,8 @@ class Boat:
 
     def step(self, dt_s: float) -> None:
         """Advance the physics by ``dt_s`` (whole RK4 substeps; the remainder is carried)."""
-        if not dt_s >= 0.0:
-            raise ValueError(f"dt_s must be >= 0, got {dt_s}")
+        if not (dt_s >= 0.0 and math.isfinite(dt_s)):
+            raise ValueError(f"dt_s must be finite and >= 0, got {dt_s}")
         h = self._h
         total = self._pending_s + dt_s
         n = int(total / h + 1e-9)

@@ -150,7 +150,8 @@ def test_bad_commands_and_steps_are_refused(config):
     boat = Boat(config, np.random.default_rng(1))
     with pytest.raises(ValueError):
         boat.command(float("nan"), 0.0)
-    with pytest.raises(ValueError):
-        boat.step(-0.1)
+    for dt in (-0.1, float("inf"), float("nan")):
+        with pytest.raises(ValueError):
+            boat.step(dt)
     with pytest.raises(ValueError):
         Boat(config, speed_mps=30.0)

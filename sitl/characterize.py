@@ -1,7 +1,7 @@
 """Characterisation of the SITL boat: steady (U, r) over throttle x rudder, top speed,
 full-rudder turn rates, and throttle-/rudder-step responses (issue 2, "Must show").
 
-    PYTHONPATH=. python -m sitl.characterize --out docs/figures/sitl-boat
+    PYTHONPATH=. python -m sitl.characterize [--config F] [--out DIR]
     companion sitl --characterize [--out DIR]       (wired by sitl.cli)
 
 Steady states are solved from the plant equations (all derivatives zero, calm

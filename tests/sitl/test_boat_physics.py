@@ -103,7 +103,9 @@ def test_boat_started_at_speed_holds_it(config):
     assert boat.truth.sog_mps == pytest.approx(8.0, abs=1e-6)
 
 
-def test_rudder_servo_respects_delay_and_rate_limit(config):
+@pytest.mark.parametrize("servo", [{}, {"max_rudder_deg": 20.0, "max_rudder_rate_dps": 40.0, "control_delay_s": 0.3}])
+def test_rudder_servo_respects_delay_and_rate_limit(config, servo):
+    config = dataclasses.replace(config, actuators=dataclasses.replace(config.actuators, **servo))
     act = config.actuators
     boat = Boat(config, np.random.default_rng(1), speed_mps=10.0)
     boat.command(boat.last_command[0], 1.0)

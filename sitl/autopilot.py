@@ -134,7 +134,8 @@ class SpeedController:
         err = self.target_mps - speed_mps
         out = ff + p["ATC_SPEED_P"] * err + self.integrator
         imax = p["ATC_SPEED_IMAX"]
-        if not ((out >= 1.0 and err > 0) or (out <= 0.0 and err < 0)):  # anti-windup
+        # anti-windup: integrate only near the target and while the output is not saturated against the error
+        if abs(err) < 1.0 and not ((out >= 1.0 and err > 0) or (out <= 0.0 and err < 0)):
             self.integrator = min(max(self.integrator + p["ATC_SPEED_I"] * err * dt_s, -imax), imax)
         thr_max = p["MOT_THR_MAX"] / 100.0
         return min(max(out, 0.0), thr_max)
@@ -528,7 +529,9 @@ class Autopilot:
         radius = self.p["LOIT_RADIUS"]
         if dist <= radius:
             return 0.0, None, 0.0
-        speed = min(self._speed_default(), max(1.0, 0.5 * (dist - radius)))
+        # approach speed grows with the distance, capped at CRUISE_SPEED (a fast hull turns tightest near
+        # cruise speed; below ~2 m/s it hardly turns at all)
+        speed = min(self.p["CRUISE_SPEED"], max(2.0, 0.2 * (dist - radius)))
         return speed, math.atan2(de, dn), None
 
     # ---------------------------------------------------------------- failsafe

@@ -51,13 +51,13 @@ SPECS: dict[str, ParamSpec] = {
     "MAV_GCS_SYSID": ParamSpec(255, INT16, 1, 255),
     "INITIAL_MODE": ParamSpec(4, INT8, 0, 16),  # Hold
     "CRUISE_SPEED": ParamSpec(5.0, REAL32, 0, 100),
-    "CRUISE_THROTTLE": ParamSpec(30, INT8, 0, 100),
+    "CRUISE_THROTTLE": ParamSpec(27, INT8, 0, 100),  # trim throttle of the SITL hull at 5 m/s
     "WP_SPEED": ParamSpec(5.0, REAL32, 0, 100),
     "WP_RADIUS": ParamSpec(10.0, REAL32, 0.1, 1000),
     "WP_OVERSHOOT": ParamSpec(2.0, REAL32, 0, 100),
     "NAVL1_PERIOD": ParamSpec(10.0, REAL32, 1, 60),  # used as LOS look-ahead time (s)
     "LOIT_TYPE": ParamSpec(0, INT8, 0, 2),
-    "LOIT_RADIUS": ParamSpec(10.0, REAL32, 0, 100),
+    "LOIT_RADIUS": ParamSpec(20.0, REAL32, 0, 200),  # ArduPilot 2 m; an 8 m planing hull
     "RTL_SPEED": ParamSpec(0.0, REAL32, 0, 100),
     "MIS_DONE_BEHAVE": ParamSpec(0, INT8, 0, 3),  # 0 Hold, 1 Loiter, 2 Acro, 3 Manual
     "FS_ACTION": ParamSpec(2, INT8, 0, 6),  # 2 = Hold
@@ -77,7 +77,7 @@ SPECS: dict[str, ParamSpec] = {
     "ATC_SPEED_IMAX": ParamSpec(1.0, REAL32, 0, 1),
     "ATC_ACCEL_MAX": ParamSpec(1.5, REAL32, 0, 20),
     "ATC_DECEL_MAX": ParamSpec(3.0, REAL32, 0, 20),
-    "ATC_STR_ANG_P": ParamSpec(1.0, REAL32, 0, 10),
+    "ATC_STR_ANG_P": ParamSpec(0.6, REAL32, 0, 10),
     "ATC_STR_RAT_FF": ParamSpec(3.0, REAL32, 0, 20),
     "ATC_STR_RAT_P": ParamSpec(2.0, REAL32, 0, 20),
     "ATC_STR_RAT_I": ParamSpec(1.0, REAL32, 0, 20),

@@ -147,12 +147,18 @@ class Simulator:
         self._thread.start()
         return self
 
-    def stop(self) -> None:
-        """Stop the thread (if any) and close every socket."""
+    def pause(self) -> None:
+        """Stop the background thread (if any) but keep the links open: continue with step()."""
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=10)
+            if self._thread.is_alive():
+                raise RuntimeError("simulator thread did not stop")
             self._thread = None
+
+    def stop(self) -> None:
+        """Stop the thread (if any) and close every socket."""
+        self.pause()
         self.endpoints.close()
 
     def __enter__(self) -> Simulator:

@@ -1,0 +1,145 @@
+"""A real ground station against the SITL: MAVProxy uploads a QGC-WPL 110 mission with ``wp load``, reads it
+back with ``wp list`` / ``wp save`` unchanged, and the boat then sails it in AUTO."""
+
+from __future__ import annotations
+
+import math
+import os
+import queue
+import re
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from mavlink_client import Client, make_sim
+from pymavlink import mavutil, mavwp
+
+from companion.geo import GeoOrigin
+
+MAVPROXY = Path(sys.executable).with_name("mavproxy.py")
+HOME = GeoOrigin(63.4389, 10.3944)
+LEGS_NE = [(250.0, 0.0), (250.0, 250.0), (0.0, 250.0)]
+
+pytestmark = pytest.mark.skipif(not MAVPROXY.exists() and shutil.which("mavproxy.py") is None,
+                                reason="MAVProxy is not installed (test extra)")
+
+
+def _line(seq: int, frame: int, p2: float, lat: float, lon: float) -> str:
+    # QGC WPL 110: seq current frame command p1 p2 p3 p4 lat lon alt autocontinue (MAVProxy's %f format)
+    return f"{seq}\t0\t{frame}\t16\t{0:f}\t{p2:f}\t{0:f}\t{0:f}\t{lat:f}\t{lon:f}\t{0:f}\t1"
+
+
+def _write_mission(path: Path) -> None:
+    lines = ["QGC WPL 110", _line(0, 0, 0.0, HOME.lat_deg, HOME.lon_deg)]
+    for i, (n, e) in enumerate(LEGS_NE, start=1):
+        lat, lon, _ = HOME.to_geodetic(n, e, 0.0)
+        lines.append(_line(i, 3, 5.0, float(lat), float(lon)))
+    path.write_text("\n".join(lines) + "\n")
+
+
+class MavProxy:
+    """MAVProxy driven through stdin, its stdout read by a thread."""
+
+    def __init__(self, port: int, cwd: Path):
+        exe = str(MAVPROXY) if MAVPROXY.exists() else shutil.which("mavproxy.py")
+        env = dict(os.environ, HOME=str(cwd), PYTHONUNBUFFERED="1")
+        self.proc = subprocess.Popen(
+            [sys.executable, exe, f"--master=tcp:127.0.0.1:{port}", "--target-system=1", "--target-component=1",
+             "--no-state", "--default-modules=wp", "--streamrate=4"],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=cwd, env=env)
+        self.lines: queue.Queue[str] = queue.Queue()
+        self.output: list[str] = []
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self) -> None:
+        for line in self.proc.stdout:
+            self.lines.put(line.rstrip("\n"))
+
+    def send(self, command: str) -> None:
+        self.proc.stdin.write(command + "\n")
+        self.proc.stdin.flush()
+
+    def expect(self, pattern: str, timeout_s: float) -> str:
+        deadline = time.monotonic() + timeout_s
+        rx = re.compile(pattern)
+        while time.monotonic() < deadline:
+            try:
+                line = self.lines.get(timeout=0.2)
+            except queue.Empty:
+                if self.proc.poll() is not None:
+                    break
+                continue
+            self.output.append(line)
+            if rx.search(line):
+                return line
+        raise AssertionError(f"MAVProxy never printed /{pattern}/; output:\n" + "\n".join(self.output[-40:]))
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            try:
+                self.send("exit")
+                self.proc.wait(timeout=5)
+            except (OSError, subprocess.TimeoutExpired):
+                self.proc.terminate()
+                try:
+                    self.proc.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    self.proc.kill()
+                    self.proc.wait()
+
+
+def _loader(path: Path) -> list:
+    wp = mavwp.MAVWPLoader()
+    wp.load(str(path))
+    return [wp.wp(i) for i in range(wp.count())]
+
+
+def test_mavproxy_wp_load_list_save_roundtrip_then_auto(free_tcp_port, tmp_path):
+    mission = tmp_path / "mission.txt"
+    _write_mission(mission)
+    sim = make_sim(free_tcp_port)
+    sim.start(speedup=1.0)  # MAVProxy's own timers run on the wall clock
+    mp = MavProxy(sim.ports["gcs"], tmp_path)
+    try:
+        mp.expect(r"Detected vehicle 1:1", 60)
+        mp.send(f"wp load {mission.name}")
+        mp.expect(r"Got MISSION_ACK: TYPE_MISSION: ACCEPTED", 30)
+        assert sim.mission.count == 4
+        mp.send("wp list")
+        mp.expect(r"Requesting 4 waypoints", 30)
+        mp.send("wp save saved.txt")
+        mp.expect(r"Saved 4 waypoints to saved.txt", 30)
+    finally:
+        mp.close()
+        sim.pause()
+    # unchanged: the very same text, and the same items when parsed
+    assert (tmp_path / "saved.txt").read_text().split() == mission.read_text().split()
+    original, saved = _loader(mission), _loader(tmp_path / "saved.txt")
+    assert len(saved) == len(original) == 4
+    for a, b in zip(original, saved, strict=True):
+        assert (a.seq, a.frame, a.command, a.current, a.autocontinue) == (b.seq, b.frame, b.command, b.current,
+                                                                          b.autocontinue)
+        assert (a.param1, a.param2, a.param3, a.param4, a.z) == (b.param1, b.param2, b.param3, b.param4, b.z)
+        assert (a.x, a.y) == (b.x, b.y)
+    # ... and the boat sails what MAVProxy uploaded (lock-step from here)
+    try:
+        gcs = Client(sim.ports["gcs"])
+        gcs.arm(sim)
+        gcs.set_mode(sim, 10)
+        reached = []
+        for _ in range(300):
+            reached += [m.seq for m in gcs.pump(sim, 1.0) if m.get_type() == "MISSION_ITEM_REACHED"]
+            if len(reached) == 3:
+                break
+        assert reached == [1, 2, 3]
+        track = [(m.x, m.y) for m in gcs.received if m.get_type() == "LOCAL_POSITION_NED"]
+        for n, e in LEGS_NE:
+            assert min(math.hypot(x - n, y - e) for x, y in track) < sim.params["WP_RADIUS"] + 1.0
+        assert gcs.last("HEARTBEAT").custom_mode == 10
+        assert mavutil.mode_string_v10(gcs.last("HEARTBEAT")) == "AUTO"
+    finally:
+        sim.stop()

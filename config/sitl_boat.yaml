@@ -16,8 +16,8 @@ boat:
     hump_exponent: 6.0  # p: steepness of the hump rise
     linear_drag_nspm: 20.0  # x_u: linear surge damping, N per m/s (dominates near rest)
     sway_drag_coeff: 50.0  # c_xvv: surge resistance from sideslip, N/(m/s)^2
-    bollard_thrust_n: 14000.0  # T_b: thrust at full rpm and zero speed (225 hp outboard)
-    pitch_speed_mps: 23.7  # u_pitch: advance speed at which thrust vanishes at full rpm
+    bollard_thrust_n: 12000.0  # T_b: thrust at full rpm and zero speed (225 hp outboard)
+    pitch_speed_mps: 25.5  # u_pitch: advance speed at which thrust vanishes at full rpm
     reverse_thrust_frac: 0.4  # reverse thrust efficiency (reverse gear only)
     sway_damping_lin: 300.0  # y_v0: sway damping at rest, N per m/s
     sway_damping_speed: 1200.0  # y_v1: hull lift per speed, N per (m/s)^2
@@ -28,7 +28,7 @@ boat:
     yaw_damping_quad: 20000.0  # n_rr: quadratic yaw damping, N m s^2
     lever_arm_m: 3.6  # l_p: outboard distance aft of the centre of gravity
     lower_unit_lift: 20.0  # c_lu: lower-unit side force per u^2 per sin(delta), N/(m/s)^2
-    lower_unit_drag: 10.0  # c_lu_drag: lower-unit drag per u^2 sin^2(delta), N/(m/s)^2
+    lower_unit_drag: 6.0  # c_lu_drag: lower-unit drag per u^2 sin^2(delta), N/(m/s)^2
   actuators:
     control_delay_s: 0.2  # command transport delay (issue 2: ~0.1-0.3 s)
     throttle_time_constant_s: 0.6  # throttle valve + engine first-order lag
@@ -48,11 +48,12 @@ boat:
       wave_surge_std_n: 150.0
       wave_sway_std_n: 250.0
       wave_yaw_std_nm: 200.0
-      wave_correlation_s: 1.0  # T_w: correlation time of the wave forces
-      wave_smoothing_s: 0.3  # T_s, band limit of the wave forces
-      gust_surge_std_n: 80.0
-      gust_sway_std_n: 120.0
-      gust_yaw_std_nm: 100.0
+      wave_period_s: 3.0  # T_p: peak period of the wave forces (slight sea)
+      wave_damping: 0.2  # zeta: relative damping = width of the wave band
+      wave_smoothing_s: 0.25  # T_s: first-order low-pass on the wave force
+      gust_surge_std_n: 40.0
+      gust_sway_std_n: 60.0
+      gust_yaw_std_nm: 60.0
       gust_correlation_s: 20.0  # T_g of the wind gusts
     sensors:
       gnss_pos_bias_std_m: 0.3  # Gauss-Markov part of the position error

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import signal
 import sys
-import time
 
 from companion.config import ConfigError
 
@@ -39,7 +39,7 @@ def main(args) -> int:
                       "which is not in this build", file=sys.stderr)
                 return 2
             raise
-        return int(characterize.main(out=args.out, config=args.config) or 0)
+        return int(characterize.main([], out=args.out, config=args.config) or 0)
 
     from sitl.config import load_sitl_config
     from sitl.simulator import Simulator
@@ -61,10 +61,9 @@ def main(args) -> int:
     if ep.udp_out_port:
         print(f"  QGroundControl: UDP {ep.udp_out_host}:{ep.udp_out_port} (autoconnect)")
     print("Ctrl-C to stop.", flush=True)
-    sim.start(args.speedup)
+    signal.signal(signal.SIGTERM, lambda *_: sim.request_stop())  # systemd / kill: stop cleanly
     try:
-        while True:
-            time.sleep(1.0)
+        sim.run_realtime(args.speedup)
     except KeyboardInterrupt:
         pass
     finally:

@@ -63,6 +63,34 @@ _MISSION_STATE = {"none": 1, "not_started": 2, "active": 3, "complete": 5}
 _GLOBAL_FRAMES = {0, 3, 5, 6, 10, 11}
 
 
+class LocalGeodetic:
+    """NED -> WGS-84 for telemetry: pymap3d at an anchor point plus its first-order expansion.
+
+    pymap3d costs ~0.5 ms a call, too much for 10-20 Hz position messages at 100x real time. Within
+    ``reanchor_m`` of the anchor the second-order error is (d^2 / R) ~ 6 mm at 200 m; beyond it the
+    anchor moves (a new exact pymap3d point)."""
+
+    def __init__(self, origin: GeoOrigin, reanchor_m: float = 200.0, probe_m: float = 10.0):
+        self.origin, self.reanchor_m, self.probe_m = origin, reanchor_m, probe_m
+        self._anchor: tuple[float, ...] | None = None
+
+    def _set_anchor(self, n: float, e: float) -> None:
+        o, h = self.origin, self.probe_m
+        lat0, lon0, alt0 = (float(v) for v in o.to_geodetic(n, e, 0.0))
+        lat_n, lon_n, _ = (float(v) for v in o.to_geodetic(n + h, e, 0.0))
+        lat_e, lon_e, _ = (float(v) for v in o.to_geodetic(n, e + h, 0.0))
+        self._anchor = (n, e, lat0, lon0, alt0, (lat_n - lat0) / h, (lon_n - lon0) / h, (lat_e - lat0) / h,
+                        (lon_e - lon0) / h)
+
+    def to_geodetic(self, north_m: float, east_m: float) -> tuple[float, float, float]:
+        a = self._anchor
+        if a is None or abs(north_m - a[0]) > self.reanchor_m or abs(east_m - a[1]) > self.reanchor_m:
+            self._set_anchor(north_m, east_m)
+            a = self._anchor
+        dn, de = north_m - a[0], east_m - a[1]
+        return a[2] + a[5] * dn + a[7] * de, a[3] + a[6] * dn + a[8] * de, a[4]
+
+
 def _msgid(name: str) -> int:
     return getattr(mavlink, f"MAVLINK_MSG_ID_{name}")
 
@@ -96,6 +124,8 @@ class Simulator:
         self._builders_by_id = {_msgid(n): fn for n, fn in self._builders().items()}
         self._cache: dict[int, object] = {}
         self._geo_cache: tuple[float, float, float] | None = None
+        self._geodetic = LocalGeodetic(self.origin)
+        self._reading = None
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
         self._lock = threading.Lock()
@@ -147,6 +177,10 @@ class Simulator:
         self._thread.start()
         return self
 
+    def request_stop(self) -> None:
+        """Ask run_realtime() to return (safe from a signal handler or another thread)."""
+        self._stop.set()
+
     def pause(self) -> None:
         """Stop the background thread (if any) but keep the links open: continue with step()."""
         self._stop.set()
@@ -192,13 +226,14 @@ class Simulator:
                 log.exception("error handling %s from %s", msg.get_type(), link)
         for link, reply in self.mission.tick(self.time_s):
             link.send(reply)
-        s = self.boat.sense()
+        s = self._reading if self._reading is not None else self.boat.sense()
         out = ap.update(self.time_s, NavState(s.north_m, s.east_m, s.v_north_mps, s.v_east_mps,
                                               s.heading_rad, s.yaw_rate_rps))
         self.boat.command(out.throttle, out.steering)
         self.boat.step(self.config.loop_period_s)
         self.time_s += self.config.loop_period_s
         self.loops += 1
+        self._reading = self.boat.sense()  # one sensor sample per loop: telemetry now, autopilot next loop
         self._emit_events()
         self._telemetry()
         if self.emitters:
@@ -403,16 +438,14 @@ class Simulator:
     def _geo(self) -> tuple[float, float, float]:
         if self._geo_cache is None:
             s = self._sense
-            lat, lon, alt = self.origin.to_geodetic(s.north_m, s.east_m, 0.0)
-            self._geo_cache = (float(lat), float(lon), float(alt))
+            self._geo_cache = self._geodetic.to_geodetic(s.north_m, s.east_m)
         return self._geo_cache
 
     @property
     def _sense(self):
-        s = self._cache.get(-1)
-        if s is None:
-            s = self._cache[-1] = self.boat.sense()
-        return s
+        if self._reading is None:
+            self._reading = self.boat.sense()
+        return self._reading
 
     def _heartbeat(self):
         ap = self.autopilot

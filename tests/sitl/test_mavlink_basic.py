@@ -181,3 +181,29 @@ def test_malformed_frames_are_counted_not_fatal(sim, gcs):
         assert sim.autopilot.armed
     finally:
         raw.close()
+
+
+def test_udp_out_to_a_ground_station_and_back(free_tcp_port):
+    """QGC-style: the simulator sends to 127.0.0.1:PORT; the GCS answers from its socket and gets replies."""
+    from sitl.config import EndpointsConfig, SitlConfig
+    from sitl.simulator import Simulator
+
+    sim = Simulator(SitlConfig(endpoints=EndpointsConfig(gcs_tcp_port=0, companion_tcp_port=0,
+                                                         udp_out_port=free_tcp_port)))
+    qgc = mavutil.mavlink_connection(f"udpin:127.0.0.1:{free_tcp_port}", source_system=255, source_component=190)
+    try:
+        assert sim.ports == {}
+        hb = None
+        for _ in range(30):
+            sim.step(0.1)
+            hb = qgc.recv_match(type="HEARTBEAT", blocking=False) or hb
+        assert hb is not None and hb.type == M.MAV_TYPE_SURFACE_BOAT
+        qgc.mav.param_request_read_send(1, 1, b"FRAME_CLASS", -1)
+        pv = None
+        for _ in range(20):
+            sim.step(0.1)
+            pv = qgc.recv_match(type="PARAM_VALUE", blocking=False) or pv
+        assert pv is not None and pv.param_id == "FRAME_CLASS" and pv.param_value == 2
+    finally:
+        qgc.close()
+        sim.stop()

@@ -207,3 +207,20 @@ def test_udp_out_to_a_ground_station_and_back(free_tcp_port):
     finally:
         qgc.close()
         sim.stop()
+
+
+def test_emitter_plugin_messages_reach_every_link(sim, gcs):
+    sent = []
+
+    def ais(time_s, truth):
+        if int(time_s * 50) % 50:  # once per simulated second
+            return []
+        sent.append(time_s)
+        return [M.MAVLink_ais_vessel_message(257000001, 634400000, 103950000, 9000, 9000, 500, 0, 0, 70, 50, 10,
+                                             5, 5, b"LA1234", b"TEST VESSEL", 0, 4 | 2)]
+
+    sim.add_emitter(ais)
+    got = gcs.of_type(gcs.pump(sim, 3.0), "AIS_VESSEL")
+    assert len(got) == len(sent) >= 2
+    assert got[0].MMSI == 257000001 and got[0].name == "TEST VESSEL"
+    assert (got[0].get_srcSystem(), got[0].get_srcComponent()) == (1, 1)

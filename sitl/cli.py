@@ -42,6 +42,7 @@ def main(args) -> int:
         return int(characterize.main([], out=args.out, config=args.config) or 0)
 
     from sitl.config import load_sitl_config
+    from sitl.mavlink_endpoints import EndpointError
     from sitl.simulator import Simulator
 
     if args.speedup <= 0:
@@ -50,7 +51,11 @@ def main(args) -> int:
     if args.home:
         lat, lon = _parse_home(args.home)
         config = dataclasses.replace(config, home=dataclasses.replace(config.home, lat_deg=lat, lon_deg=lon))
-    sim = Simulator(config)
+    try:
+        sim = Simulator(config)
+    except EndpointError as exc:
+        print(f"companion sitl: {exc}", file=sys.stderr)
+        return 1
     ports, ep = sim.ports, config.endpoints
     print(f"SITL boat (ArduPilot Rover, sysid {config.sysid}) at {config.home.lat_deg:.6f}, "
           f"{config.home.lon_deg:.6f}, speed-up x{args.speedup:g}")

@@ -11,6 +11,11 @@ from pathlib import Path
 
 from companion.config import CONFIG_DIR, load, param
 
+#: Messages the simulator can stream (names usable in ``rates_hz`` and SET_MESSAGE_INTERVAL).
+TELEMETRY_MESSAGES = ("HEARTBEAT", "SYS_STATUS", "SYSTEM_TIME", "GPS_RAW_INT", "ATTITUDE", "LOCAL_POSITION_NED",
+                      "GLOBAL_POSITION_INT", "SERVO_OUTPUT_RAW", "RC_CHANNELS", "VFR_HUD", "MISSION_CURRENT",
+                      "HOME_POSITION")
+
 #: Default config file of the simulator.
 DEFAULT_CONFIG_PATH = CONFIG_DIR / "sitl.yaml"
 
@@ -74,6 +79,12 @@ class SitlConfig:
         unknown = sorted(set(self.params) - set(DEFAULTS))
         if unknown:
             raise ValueError(f"unknown parameter(s) {unknown}")
+        unknown = sorted(set(self.rates_hz) - set(TELEMETRY_MESSAGES))
+        if unknown:
+            raise ValueError(f"rates_hz: no telemetry message(s) {unknown}; known: {list(TELEMETRY_MESSAGES)}")
+        bad = sorted(n for n, hz in self.rates_hz.items() if not 0.0 <= hz <= 100.0)
+        if bad:
+            raise ValueError(f"rates_hz: rates must be within 0..100 Hz: {bad}")
 
 
 def load_sitl_config(path: str | Path | None = None) -> SitlConfig:

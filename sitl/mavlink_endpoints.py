@@ -28,6 +28,10 @@ _NEVER_FORWARD = {"RADIO", "RADIO_STATUS"}
 MAX_OUT_BUFFER = 4 * 1024 * 1024  # bytes queued per TCP client before new data is dropped
 
 
+class EndpointError(OSError):
+    """An endpoint could not be opened (the message names host, port and config key)."""
+
+
 def message_target(msg) -> tuple[int, int]:
     """(target_system, target_component) of a message; (0, 0) when it has none (broadcast)."""
     ts = getattr(msg, "target_system", None)
@@ -125,7 +129,14 @@ class Endpoints:
                 continue
             srv = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
             srv.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-            srv.bind((c.bind_host, port))
+            try:
+                srv.bind((c.bind_host, port))
+            except OSError as exc:
+                srv.close()
+                self.close()
+                raise EndpointError(f"{name} endpoint: cannot listen on TCP {c.bind_host}:{port}: "
+                                    f"{exc.strerror} (another simulator running? set endpoints.{name}_tcp_port)"
+                                    ) from exc
             srv.listen(8)
             srv.setblocking(False)
             self.servers[name] = srv

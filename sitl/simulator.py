@@ -26,7 +26,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from companion.geo import GeoOrigin, wrap_pi
 from sitl.autopilot import Autopilot, ItemReached, Mode, NavItem, NavState, StatusText
 from sitl.boat import Boat, BoatTruth, load_boat_config
-from sitl.config import SitlConfig
+from sitl.config import TELEMETRY_MESSAGES, SitlConfig
 from sitl.mavlink_endpoints import Endpoints, Link
 from sitl.mission_server import MissionItem, MissionServer
 from sitl.params import ParamProtocol, ParamStore
@@ -116,12 +116,13 @@ class Simulator:
         self.emitters: list[Emitter] = []
         self.observers: list[Callable[[Link, object], None]] = []
         self.default_intervals_s: dict[int, float] = {}
+        builders = self._builders()
+        assert set(builders) == set(TELEMETRY_MESSAGES)
         for name, hz in c.rates_hz.items():
-            if not hasattr(mavlink, f"MAVLINK_MSG_ID_{name}") or name not in self._builders():
-                raise ValueError(f"rates_hz: no telemetry message {name!r}")
             if hz > 0:
                 self.default_intervals_s[_msgid(name)] = 1.0 / hz
-        self._builders_by_id = {_msgid(n): fn for n, fn in self._builders().items()}
+        self._builders_by_id = {_msgid(n): fn for n, fn in builders.items()}
+        self._pending_s = 0.0
         self._cache: dict[int, object] = {}
         self._geo_cache: tuple[float, float, float] | None = None
         self._geodetic = LocalGeodetic(self.origin)
@@ -146,8 +147,13 @@ class Simulator:
         self.emitters.append(fn)
 
     def step(self, dt_s: float) -> None:
-        """Advance simulated time by ``dt_s`` (whole autopilot loops), doing all I/O on the way."""
-        n = max(1, int(round(dt_s / self.config.loop_period_s)))
+        """Advance simulated time by ``dt_s`` in whole autopilot loops, doing all I/O on the way
+        (a remainder below one loop is carried to the next call)."""
+        if not dt_s >= 0.0:
+            raise ValueError(f"dt_s must be >= 0, got {dt_s}")
+        total = self._pending_s + dt_s
+        n = int(total / self.config.loop_period_s + 1e-9)
+        self._pending_s = max(total - n * self.config.loop_period_s, 0.0)
         with self._lock:
             for _ in range(n):
                 self._loop()

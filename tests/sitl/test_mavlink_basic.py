@@ -224,3 +224,30 @@ def test_emitter_plugin_messages_reach_every_link(sim, gcs):
     assert len(got) == len(sent) >= 2
     assert got[0].MMSI == 257000001 and got[0].name == "TEST VESSEL"
     assert (got[0].get_srcSystem(), got[0].get_srcComponent()) == (1, 1)
+
+
+def test_config_errors_name_the_key(tmp_path, free_tcp_port):
+    from companion.config import ConfigError
+    from sitl.config import load_sitl_config
+    from sitl.mavlink_endpoints import EndpointError
+
+    cfg = tmp_path / "sitl.yaml"
+    cfg.write_text("sitl:\n  rates_hz: {ATTITUDE: 10, ATTITUDE_QUATERNION: 5}\n")
+    with pytest.raises(ConfigError, match="ATTITUDE_QUATERNION"):
+        load_sitl_config(cfg)
+    cfg.write_text("sitl:\n  params: {WP_SPEEED: 3}\n")
+    with pytest.raises(ConfigError, match="WP_SPEEED"):
+        load_sitl_config(cfg)
+    assert load_sitl_config().endpoints.gcs_tcp_port == 5760  # the shipped file loads
+    first = make_sim(free_tcp_port)
+    try:
+        with pytest.raises(EndpointError, match=f"{free_tcp_port}.*gcs_tcp_port"):
+            make_sim(free_tcp_port)
+    finally:
+        first.stop()
+
+
+def test_step_carries_the_remainder(sim):
+    for _ in range(10):
+        sim.step(0.013)
+    assert sim.time_s == pytest.approx(0.12) and sim.loops == 6

@@ -31,6 +31,8 @@ class Mode(IntEnum):
     GUIDED = 15
 
 
+_MODE_NUMBERS = frozenset(int(m) for m in Mode)
+
 # MAVLink constants used by the set-point decoders (common.xml), kept here so this module stays pure.
 FRAME_LOCAL_NED, FRAME_LOCAL_OFFSET_NED, FRAME_BODY_NED, FRAME_BODY_OFFSET_NED = 1, 7, 8, 9
 MASK_X, MASK_Y, MASK_VX, MASK_VY = 1, 2, 8, 16
@@ -169,8 +171,8 @@ class Autopilot:
         self.p = params
         self.sysid = sysid
         self.armed = False
-        self.mode = Mode(int(params["INITIAL_MODE"])) if int(params["INITIAL_MODE"]) in Mode._value2member_map_ \
-            else Mode.HOLD
+        initial = int(params["INITIAL_MODE"])
+        self.mode = Mode(initial) if initial in _MODE_NUMBERS else Mode.HOLD
         self.events: list[StatusText | ItemReached] = []
         self.output = Output(0.0, 0.0)
         self.nav: NavState | None = None
@@ -231,8 +233,8 @@ class Autopilot:
         self._text("Arming motors" if arm else "Disarming motors")
         return True, ""
 
-    def set_mode(self, t_s: float, mode_number: int, reason: str = "GCS") -> bool:
-        if mode_number not in Mode._value2member_map_:
+    def set_mode(self, t_s: float, mode_number: int) -> bool:
+        if mode_number not in _MODE_NUMBERS:
             self._text(f"Flight mode {mode_number} not supported", SEV_WARNING)
             return False
         mode = Mode(mode_number)
@@ -260,11 +262,14 @@ class Autopilot:
         """RC_CHANNELS_OVERRIDE (chan1..chan18 raw values); GCS_Common::handle_rc_channels_override."""
         if src_sysid != self.gcs_sysid:
             return False
+        if self.p["RC_OVERRIDE_TIME"] == 0:  # overrides disabled: the message only counts as a GCS heartbeat
+            self.gcs_heartbeat(t_s, src_sysid)
+            return False
         for i, v in enumerate(channels[:18], start=1):
             if i <= 8:
                 if v == UINT16_MAX:
                     continue  # ignore this channel
-                self._set_override(i, 0 if v == 0 else v, t_s)  # 0 = release
+                self._set_override(i, v, t_s)  # 0 = release
             else:
                 if v in (0, UINT16_MAX):
                     continue
@@ -359,9 +364,8 @@ class Autopilot:
             return None
         if vel_ignore:
             return "neither position nor velocity given"
-        # forward speed, signed by the forward component; forward-only boat clips at 0
-        fwd = vx if body else vx * math.cos(psi) + vy * math.sin(psi)
-        speed = math.copysign(math.hypot(vx, vy), fwd)
+        # speed = |v|; in body frames negative vx means astern (a forward-only boat then stops)
+        speed = math.copysign(math.hypot(vx, vy), vx) if body else math.hypot(vx, vy)
         self.guided_speed_mps = min(max(speed, -speed_max), speed_max)
         if not rate_ignore:
             self.guided_sub = "speed_rate"
@@ -488,6 +492,7 @@ class Autopilot:
                     self.mission_state = "complete"
                     return 0.0, None, 0.0
                 self._advance(t_s)
+                return self._auto(t_s, nav)  # steer for the next leg in this same loop
             return speed, course, None
         # loiter items: go to the point, then hold near it (forever, or param1 seconds)
         if self._wp_hold_until_s is None:

@@ -281,6 +281,7 @@ class Simulator:
 
     # ------------------------------------------------------------------ handlers
     def _handle(self, link: Link, msg) -> None:
+        """Observers see every message; routing decides whether it is for this autopilot (target 0 or 1/1)."""
         for obs in self.observers:
             obs(link, msg)
         if not self.endpoints.route(link, msg):
@@ -289,12 +290,9 @@ class Simulator:
         t = self.time_s
         ap = self.autopilot
         src = (msg.get_srcSystem(), msg.get_srcComponent())
-        mine = getattr(msg, "target_system", None) == self.config.sysid
         if kind == "HEARTBEAT":
             ap.gcs_heartbeat(t, src[0])
         elif kind in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
-            if not mine:
-                return
             direct, everyone = self.param_protocol.handle(msg)
             for m in direct:
                 link.send(m)
@@ -302,32 +300,30 @@ class Simulator:
                 self.broadcast(m)
         elif kind.startswith("MISSION_") and kind not in ("MISSION_SET_CURRENT", "MISSION_CURRENT",
                                                            "MISSION_ITEM_REACHED"):
-            if not mine:
-                return
             for lk, m in self.mission.handle(t, msg, link, src):
                 lk.send(m)
-        elif kind == "MISSION_SET_CURRENT" and mine:
+        elif kind == "MISSION_SET_CURRENT":
             if ap.set_mission_current(msg.seq):
                 self.broadcast(self._mission_current())
-        elif kind == "COMMAND_LONG" and mine:
+        elif kind == "COMMAND_LONG":
             params = [msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7]
             self._command(link, src, msg.command, params)
-        elif kind == "COMMAND_INT" and mine:
+        elif kind == "COMMAND_INT":
             params = [msg.param1, msg.param2, msg.param3, msg.param4, msg.x, msg.y, msg.z]
             self._command(link, src, msg.command, params)
-        elif kind == "SET_MODE" and mine:
+        elif kind == "SET_MODE":
             ok = bool(msg.base_mode & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) and ap.set_mode(t, msg.custom_mode)
             link.send(self._ack(mavlink.MAVLINK_MSG_ID_SET_MODE, ok, src))
-        elif kind == "RC_CHANNELS_OVERRIDE" and mine:
+        elif kind == "RC_CHANNELS_OVERRIDE":
             ap.rc_override(t, src[0], [getattr(msg, f"chan{i}_raw") for i in range(1, 19)])
         elif kind == "MANUAL_CONTROL":
             ap.manual_control(t, src[0], msg.target, msg.x, msg.y, msg.z, msg.r)
-        elif kind == "SET_POSITION_TARGET_LOCAL_NED" and mine:
+        elif kind == "SET_POSITION_TARGET_LOCAL_NED":
             ap.set_position_target_local_ned(t, msg.coordinate_frame, msg.type_mask, msg.x, msg.y, msg.vx, msg.vy,
                                              msg.yaw, msg.yaw_rate)
-        elif kind == "SET_ATTITUDE_TARGET" and mine:
+        elif kind == "SET_ATTITUDE_TARGET":
             ap.set_attitude_target(t, msg.type_mask, tuple(msg.q), msg.body_yaw_rate, msg.thrust)
-        elif kind == "REQUEST_DATA_STREAM" and mine:
+        elif kind == "REQUEST_DATA_STREAM":
             self._request_data_stream(link, msg)
 
     def _ack(self, command: int, ok: bool | int, src: tuple[int, int]):

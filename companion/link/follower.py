@@ -1,0 +1,76 @@
+"""Placeholder guidance until the real layers land: LOS waypoint following with P control.
+
+Pure: state and mission in, command out. Line-of-sight course towards the
+active mission leg (Fossen's LOS with lookahead Delta: chi_d = alpha_k +
+atan(-e/Delta)), P on speed and course error with a speed feed-forward for
+throttle/rudder (``direct``) or speed + yaw rate (``guided``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from companion.geo import wrap_pi
+from companion.link.settings import FollowerConfig
+from companion.state import ActuatorCommand, Mission, VesselState
+
+MAX_GUIDED_YAW_RATE_RPS = 0.3
+
+
+@dataclass(frozen=True)
+class FollowerOutput:
+    """Desired speed and course (for reporting), the command, and the active waypoint (-1 = done)."""
+
+    speed_d_mps: float
+    course_d_rad: float
+    command: ActuatorCommand
+    yaw_rate_d_rps: float
+    active_index: int
+    done: bool
+
+
+class WaypointFollower:
+    """Sails the mission legs in order; stops (zero throttle) at the end."""
+
+    def __init__(self, cfg: FollowerConfig):
+        self.cfg = cfg
+        self.mission: Mission | None = None
+        self.index = 0
+        self._leg_start: tuple[float, float] | None = None
+
+    def reset(self, mission: Mission, state: VesselState | None = None) -> None:
+        """Start ``mission`` from its first waypoint, the first leg starting where the boat is."""
+        self.mission = mission
+        self.index = 0
+        self._leg_start = (state.north_m, state.east_m) if state is not None else None
+
+    def update(self, state: VesselState) -> FollowerOutput:
+        m = self.mission
+        if m is None:
+            raise RuntimeError("follower has no mission")
+        if self._leg_start is None:
+            self._leg_start = (state.north_m, state.east_m)
+        while self.index < len(m.waypoints):
+            wp = m.waypoints[self.index]
+            if math.hypot(wp.north_m - state.north_m, wp.east_m - state.east_m) > wp.acceptance_radius_m:
+                break
+            self._leg_start = (wp.north_m, wp.east_m)
+            self.index += 1
+        course = state.cog_rad if state.sog_mps > 1.0 else state.heading_rad
+        if self.index >= len(m.waypoints):
+            return FollowerOutput(0.0, course, ActuatorCommand(0.0, 0.0), 0.0, -1, True)
+        wp = m.waypoints[self.index]
+        n0, e0 = self._leg_start
+        alpha = math.atan2(wp.east_m - e0, wp.north_m - n0)
+        # cross-track error (positive to starboard of the leg)
+        cross = -(state.north_m - n0) * math.sin(alpha) + (state.east_m - e0) * math.cos(alpha)
+        course_d = wrap_pi(alpha + math.atan2(-cross, self.cfg.lookahead_m))
+        speed_d = wp.speed_mps if wp.speed_mps is not None else self.cfg.cruise_speed_mps
+        c = self.cfg
+        err = wrap_pi(course_d - course)
+        throttle = c.throttle_per_mps * speed_d + c.speed_gain_per_mps * (speed_d - state.sog_mps)
+        rudder = c.course_gain_per_rad * err
+        yaw_rate = max(-MAX_GUIDED_YAW_RATE_RPS, min(MAX_GUIDED_YAW_RATE_RPS, 0.5 * err))
+        return FollowerOutput(speed_d, course_d, ActuatorCommand(throttle, rudder).clipped(), yaw_rate,
+                              self.index, False)

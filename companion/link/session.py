@@ -1,0 +1,348 @@
+"""One companion <-> autopilot session: everything of the link wired together.
+
+:class:`LinkSession` owns the connection, telemetry, parameter reads, mission
+download and change detection, the supervisor and the output path. The
+scheduled loop calls :meth:`poll` (link task, ~50 Hz) and :meth:`control_tick`
+(controller task, 10 Hz) with a *command source*: a callable that turns a
+fresh VesselState and the current Mission into an ActuatorCommand (direct)
+or a GuidedSetpoint (guided). The session sends it only when the supervisor
+says the companion is engaged, and releases the output the moment it is not.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from companion.link import reporting
+from companion.link.actuators import (
+    DEFAULT_DIRECT_MAPPING,
+    DirectMapping,
+    DirectOutput,
+    GuidedOutput,
+    GuidedSetpoint,
+    check_command,
+    mapping_from_params,
+)
+from companion.link.connection import MavlinkLink, ParamFetcher
+from companion.link.mission import (
+    DownloadStatus,
+    MissionDownloader,
+    MissionError,
+    ParsedMission,
+    parse_mission,
+)
+from companion.link.settings import LinkConfig
+from companion.link.supervisor import FAILSAFE_PARAMS, Supervisor, SupervisorInputs, check_failsafe_params
+from companion.link.telemetry import StateSample, Telemetry
+from companion.link.tlog import TlogWriter
+from companion.state import ActuatorCommand, Mission, VesselState
+
+log = logging.getLogger(__name__)
+
+Command = ActuatorCommand | GuidedSetpoint
+CommandSource = Callable[[VesselState, Mission], Command]
+
+_SYSID_GCS_NAMES = ("SYSID_MYGCS", "MAV_GCS_SYSID")
+_MISSION_RETRY_S = 2.0
+
+
+@dataclass(frozen=True)
+class TickResult:
+    """What one controller tick did: the command sent (None = nothing sent) and the supervisor phase."""
+
+    sent: Command | None
+    engaged: bool
+    reason: str
+
+
+class LinkSession:
+    """The companion's side of the autopilot link. See the module docstring."""
+
+    def __init__(self, cfg: LinkConfig, clock: Callable[[], float], tlog: TlogWriter | None = None):
+        self.cfg = cfg
+        self.clock = clock
+        self.link = MavlinkLink(cfg, clock=clock, tlog=tlog)
+        self.telemetry = Telemetry(cfg)
+        self.supervisor = Supervisor(cfg.engage_mode)
+        self.reporter = reporting.Reporter(self.link.mav, boot_ms=lambda: self.link.boot_ms)
+        self.params: ParamFetcher | None = None
+        self.rc_params: ParamFetcher | None = None
+        self.mapping: DirectMapping | None = None
+        self.output: DirectOutput | GuidedOutput | None = None
+        self.output_problem: str | None = "autopilot parameters not read yet"
+        self.failsafe_problems: tuple[str, ...] = ()
+        self.downloader = MissionDownloader(self.link.mav, cfg.vehicle_sysid, cfg.autopilot_compid,
+                                            cfg.mission_request_timeout_s, cfg.mission_retries)
+        self.mission: ParsedMission | None = None
+        self.mission_problem: str | None = "no mission downloaded yet"
+        self.mission_listeners: list[Callable[[ParsedMission], None]] = []
+        self._last_download_s = -math.inf
+        self._want_download = False
+        self._was_armed = False
+        self._last_mode = ""
+        self.fault: str | None = None
+        self.last_sample: StateSample | None = None
+        self.commands_sent = 0
+        self.events: list[tuple[float, str, str]] = []
+
+    # -- link task ------------------------------------------------------------------------------------
+
+    def poll(self) -> None:
+        """Read and dispatch everything that arrived; run the protocol state machines."""
+        msgs, events = self.link.poll()
+        now = self.clock()
+        for ev in events:
+            self._event(ev.kind, ev.detail, now)
+        for m in msgs:
+            self.telemetry.handle(m, now)
+            self.downloader.handle(m, now)
+            for fetcher in (self.params, self.rc_params):
+                if fetcher is not None:
+                    fetcher.handle(m, now)
+            if m.get_type() == "COMMAND_ACK" and m.result != 0:
+                log.warning("autopilot refused command %d (result %d)", m.command, m.result)
+            elif m.get_type() == "STATUSTEXT":
+                log.info("autopilot: %s", m.text)
+        self._tick_params(now)
+        self._tick_mission(now)
+
+    def _event(self, kind: str, detail: str, now: float) -> None:
+        if kind == "bad_frame":
+            return  # logged (rate-limited) by the link
+        self.events.append((now, kind, detail))
+        if kind == "connected":
+            log.info("autopilot connected: %s", detail)
+            self._start_params(now)
+            self._want_download = True
+        elif kind == "lost":
+            log.warning("autopilot link lost: %s", detail)
+            self.telemetry.clear()
+        elif kind == "rebooted":
+            self.reporter.status(reporting.CRITICAL, f"autopilot rebooted ({detail})")
+            self.fault = "autopilot rebooted"
+            self.telemetry.clear()
+            self.link.request_streams()
+            self._start_params(now)
+            self._want_download = True
+
+    # -- parameters -----------------------------------------------------------------------------------
+
+    def _start_params(self, now: float) -> None:
+        groups = [_SYSID_GCS_NAMES, ("RCMAP_ROLL",), ("RCMAP_THROTTLE",)] + [(n,) for n in FAILSAFE_PARAMS]
+        self.params = ParamFetcher(self.link.mav, self.cfg.vehicle_sysid, self.cfg.autopilot_compid, groups,
+                                   self.cfg.param_timeout_s, self.cfg.param_retries)
+        self.params.start(now)
+        self.rc_params = None
+        self.output = None
+        self.output_problem = "autopilot parameters not read yet"
+
+    def _tick_params(self, now: float) -> None:
+        p = self.params
+        if p is None:
+            return
+        p.tick(now)
+        if p.done and self.rc_params is None:
+            self._params_read(now)
+        if self.rc_params is not None:
+            self.rc_params.tick(now)
+            if self.rc_params.done and self.output is None:
+                self._build_output()
+
+    def _params_read(self, now: float) -> None:
+        p = self.params
+        check = check_failsafe_params(p.values, self.cfg.output)
+        self.failsafe_problems = check.problems
+        for problem in check.problems:
+            self.reporter.status(reporting.CRITICAL, f"FAILSAFE RISK: {problem}")
+        if check.ok:
+            log.info("failsafe parameters protect the boat: %s", check.summary)
+        gcs = self.cfg.gcs_sysid if self.cfg.gcs_sysid is not None else p.first(*_SYSID_GCS_NAMES)
+        if gcs is None:
+            self.output_problem = "GCS sysid unknown (SYSID_MYGCS/MAV_GCS_SYSID not read and not configured)"
+        else:
+            self.link.set_gcs_sysid(int(gcs))
+        steer_ch = int(p.first("RCMAP_ROLL") or DEFAULT_DIRECT_MAPPING.steering.channel)
+        thr_ch = int(p.first("RCMAP_THROTTLE") or DEFAULT_DIRECT_MAPPING.throttle.channel)
+        if "RCMAP_ROLL" not in p.values or "RCMAP_THROTTLE" not in p.values:
+            log.warning("RCMAP_ROLL/RCMAP_THROTTLE not read; using channels %d/%d", steer_ch, thr_ch)
+        groups = [(f"RC{ch}_{k}",) for ch in (steer_ch, thr_ch) for k in ("MIN", "MAX", "TRIM", "DZ", "REVERSED")]
+        self.rc_params = ParamFetcher(self.link.mav, self.cfg.vehicle_sysid, self.cfg.autopilot_compid, groups,
+                                      self.cfg.param_timeout_s, self.cfg.param_retries)
+        self.rc_params.start(now)
+        self._channels = (steer_ch, thr_ch)
+
+    def _build_output(self) -> None:
+        steer_ch, thr_ch = self._channels
+        try:
+            self.mapping = DirectMapping(mapping_from_params(steer_ch, self.rc_params.values),
+                                         mapping_from_params(thr_ch, self.rc_params.values))
+        except ValueError as exc:
+            self.output_problem = f"RC calibration unusable: {exc}"
+            self.reporter.status(reporting.ERROR, self.output_problem)
+            return
+        self.telemetry.feedback_mapping = DirectMapping(
+            type(self.mapping.steering)(steer_ch, self.mapping.steering.min_us, self.mapping.steering.max_us,
+                                        self.mapping.steering.trim_us, 0, self.mapping.steering.reversed),
+            type(self.mapping.throttle)(thr_ch, self.mapping.throttle.min_us, self.mapping.throttle.max_us,
+                                        self.mapping.throttle.trim_us, 0, self.mapping.throttle.reversed))
+        if self.cfg.output == "direct":
+            if self.link.gcs_mav is None:
+                return  # output_problem already says why
+            self.output = DirectOutput(self.link.gcs_mav, self.mapping, self.cfg.vehicle_sysid,
+                                       self.cfg.autopilot_compid, self.cfg.direct_message)
+        else:
+            self.output = GuidedOutput(self.link.mav, self.cfg.vehicle_sysid, self.cfg.autopilot_compid,
+                                       boot_ms=lambda: self.link.boot_ms)
+        self.output_problem = None
+        log.info("output %s ready: steering RC%d %s, throttle RC%d %s, as sysid %d", self.cfg.output, steer_ch,
+                 self.mapping.steering, thr_ch, self.mapping.throttle,
+                 (self.link.gcs_mav or self.link.mav).srcSystem)
+
+    # -- mission --------------------------------------------------------------------------------------
+
+    def request_mission(self) -> None:
+        """Ask for a re-download and hash at the next link tick (also done on arming and engaging)."""
+        self._want_download = True
+
+    def _tick_mission(self, now: float) -> None:
+        t = self.telemetry
+        if t.armed and not self._was_armed:
+            self._want_download = True  # on arming
+        if t.mode == self.cfg.engage_mode and self._last_mode != self.cfg.engage_mode and t.armed:
+            self._want_download = True  # on the operator selecting the engage mode
+        self._was_armed, self._last_mode = t.armed, t.mode
+        if (self.mission is not None and t.mission_total is not None and t.mission_total != self.mission.total
+                and not self.downloader.busy and now - self._last_download_s > _MISSION_RETRY_S):
+            log.info("MISSION_CURRENT.total %d != %d: mission changed on the autopilot", t.mission_total,
+                     self.mission.total)
+            self._want_download = True
+        if now - self._last_download_s > self.cfg.mission_poll_period_s:
+            self._want_download = True
+        if self.mission is None and self.downloader.status is DownloadStatus.FAILED \
+                and now - self._last_download_s > _MISSION_RETRY_S:
+            self._want_download = True
+        if self._want_download and self.link.connected and not self.downloader.busy:
+            self._want_download = False
+            self._last_download_s = now
+            self.downloader.start(now)
+        self.downloader.tick(now)
+        if self.downloader.status is DownloadStatus.DONE:
+            self.downloader.status = DownloadStatus.IDLE
+            self._mission_downloaded(self.downloader.items, now)
+        elif self.downloader.status is DownloadStatus.FAILED:
+            self.downloader.status = DownloadStatus.IDLE
+            self.downloader.error, err = "", self.downloader.error
+            if self.mission is None or (t.mission_total is not None and t.mission_total != self.mission.total):
+                self.mission_problem = f"mission download failed: {err}"
+            self.downloader.status = DownloadStatus.FAILED
+
+    def _mission_downloaded(self, items, now: float) -> None:
+        took = self.downloader.finished_s - self.downloader.started_s
+        try:
+            parsed = parse_mission(items, max_radius_m=self.cfg.max_mission_radius_m,
+                                   max_speed_mps=self.cfg.max_mission_speed_mps,
+                                   default_acceptance_m=self.cfg.default_acceptance_radius_m,
+                                   origin=self.telemetry.origin)
+        except MissionError as exc:
+            changed = self.mission_problem != f"mission rejected: {exc}"
+            self.mission_problem = f"mission rejected: {exc}"
+            self.mission = None
+            if changed:
+                self.reporter.status(reporting.ERROR, self.mission_problem)
+            return
+        if self.telemetry.origin is None:
+            self.telemetry.origin = parsed.origin
+            log.info("local NED origin = mission home %.7f, %.7f", parsed.origin.lat_deg, parsed.origin.lon_deg)
+        if not parsed.mission.waypoints:
+            self.mission_problem = "mission has no waypoints"
+        else:
+            self.mission_problem = None
+        if self.mission is None or parsed.digest != self.mission.digest:
+            self.mission = parsed
+            log.info("mission %s: %d waypoints, downloaded in %.2f s", parsed.digest[:12],
+                     len(parsed.mission.waypoints), took)
+            if self.mission_problem is None:
+                self.reporter.status(reporting.INFO, f"mission {parsed.digest[:8]} with "
+                                                     f"{len(parsed.mission.waypoints)} waypoints")
+            for listener in self.mission_listeners:
+                listener(parsed)
+        else:
+            self.mission = parsed
+
+    # -- controller task ------------------------------------------------------------------------------
+
+    def sample(self) -> StateSample:
+        self.last_sample = self.telemetry.sample(self.clock())
+        return self.last_sample
+
+    def control_tick(self, source: CommandSource) -> TickResult:
+        """One controller step: supervise, and if engaged compute and send the command."""
+        sample = self.sample()
+        t = self.telemetry
+        mission_reason = self.mission_problem
+        if mission_reason is None and self.downloader.busy and not self.supervisor.engaged:
+            mission_reason = "verifying the mission (download in progress)"
+        fault = self.fault or self.output_problem
+        inputs = SupervisorInputs(self.link.connected, t.armed, t.mode, sample.reason, mission_reason, fault)
+        tr = self.supervisor.update(inputs)
+        if tr is not None:
+            self._report_transition(tr.kind, tr.reason)
+        if not self.supervisor.engaged:
+            if tr is not None and tr.kind == "disengage":
+                self._release()
+            if self.fault and not (t.armed and t.mode == self.cfg.engage_mode):
+                self.fault = None  # the operator took over: the fault is acknowledged
+            return TickResult(None, False, self.supervisor.last_reason)
+        try:
+            cmd = source(sample.state, self.mission.mission)
+            self._send(cmd, sample.state)
+        except Exception as exc:
+            self.fault = f"{type(exc).__name__}: {exc}"
+            tr = self.supervisor.update(SupervisorInputs(self.link.connected, t.armed, t.mode, sample.reason,
+                                                         mission_reason, self.fault))
+            if tr is not None:
+                self._report_transition(tr.kind, tr.reason)
+            self._release()
+            return TickResult(None, False, self.supervisor.last_reason)
+        return TickResult(cmd, True, self.supervisor.last_reason)
+
+    def _send(self, cmd: Command, state: VesselState) -> None:
+        if isinstance(cmd, ActuatorCommand):
+            reason = check_command(cmd)
+            if reason:
+                raise ValueError(reason)
+            if not isinstance(self.output, DirectOutput):
+                raise TypeError("an ActuatorCommand needs the direct output path")
+            self.output.send(cmd)
+        elif isinstance(cmd, GuidedSetpoint):
+            if not isinstance(self.output, GuidedOutput):
+                raise TypeError("a GuidedSetpoint needs the guided output path")
+            self.output.send(cmd, state.heading_rad)
+        else:
+            raise TypeError(f"command source returned {type(cmd).__name__}")
+        self.commands_sent += 1
+
+    def _release(self) -> None:
+        if self.output is not None and self.link.connected:
+            self.output.release()
+
+    def _report_transition(self, kind: str, reason: str) -> None:
+        if kind == "engage":
+            self.reporter.status(reporting.NOTICE, f"engaged: {reason}")
+            self._want_download = True  # re-verify the mission on engage
+        elif kind == "disengage":
+            self.reporter.status(reporting.WARNING, f"disengaged: {reason}")
+        else:
+            self.reporter.status(reporting.INFO, f"waiting: {reason}")
+
+    def shutdown(self) -> None:
+        """Release the output (a few times, in case of loss) and close the link."""
+        if self.output is not None and self.link.is_open:
+            for _ in range(3):
+                self.output.release()
+        if self.link.is_open:
+            self.reporter.status(reporting.NOTICE, "companion stopping, output released")
+        self.link.close()

@@ -1,0 +1,228 @@
+"""Autopilot telemetry -> validated VesselState in the local NED frame.
+
+Position from GLOBAL_POSITION_INT (WGS-84 -> NED around the mission origin via
+companion.geo.GeoOrigin / pymap3d), SOG and COG from its NED velocity, heading
+and yaw rate from ATTITUDE, GNSS fix from GPS_RAW_INT, actuator feedback from
+SERVO_OUTPUT_RAW, mode and armed from HEARTBEAT. A message with a NaN,
+out-of-range or invalid field is rejected with a logged reason, and the state
+is unusable until a good one of that type arrives; a stale input makes the
+state unusable too. ``sample(now)`` says which, and why.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+from pymavlink import mavutil
+
+from companion.geo import GeoOrigin, wrap_pi
+from companion.link.actuators import DirectMapping
+from companion.link.settings import LinkConfig
+from companion.state import VesselState
+
+log = logging.getLogger(__name__)
+
+INT32_MAX = 2**31 - 1
+UINT16_MAX = 65535
+MAV_MODE_FLAG_SAFETY_ARMED = 128
+MAV_MODE_FLAG_CUSTOM_MODE_ENABLED = 1
+#: below this SOG the course over ground is undefined; COG is reported as the heading (chi = psi + beta, beta -> 0)
+COG_MIN_SOG_MPS = 0.3
+
+
+@dataclass(frozen=True)
+class StateSample:
+    """A VesselState if usable, else the reason; plus the ages of its inputs (s)."""
+
+    state: VesselState | None
+    reason: str | None
+    position_age_s: float
+    attitude_age_s: float
+
+    @property
+    def ok(self) -> bool:
+        return self.state is not None
+
+
+@dataclass(frozen=True)
+class _Position:
+    time_s: float
+    lat_deg: float
+    lon_deg: float
+    v_north_mps: float
+    v_east_mps: float
+
+
+@dataclass(frozen=True)
+class _Attitude:
+    time_s: float
+    yaw_rad: float
+    yaw_rate_rps: float
+
+
+def rover_mode_name(custom_mode: int, mav_type: int = 11) -> str:
+    return mavutil.mode_mapping_bynumber(mav_type).get(custom_mode, f"Mode({custom_mode})")
+
+
+class Telemetry:
+    """Keeps the latest valid autopilot messages (with receive times) and builds the VesselState."""
+
+    def __init__(self, cfg: LinkConfig, feedback_mapping: DirectMapping | None = None):
+        self.cfg = cfg
+        self.origin: GeoOrigin | None = None
+        self.feedback_mapping = feedback_mapping
+        self._pos: _Position | None = None
+        self._att: _Attitude | None = None
+        self._gps_fix: tuple[float, int] | None = None  # (time, fix_type)
+        self._servo: tuple[float, float, float] | None = None  # (time, steer_us, thr_us)
+        self._bad: dict[str, str] = {}
+        self.mode = ""
+        self.armed = False
+        self.system_status = 0
+        self.last_heartbeat_s: float | None = None
+        self.mission_total: int | None = None
+        self.mission_seq: int | None = None
+        self.rejected = 0
+
+    # -- input --------------------------------------------------------------------------------------
+
+    def handle(self, msg, now: float) -> str | None:
+        """Take one autopilot message; returns the rejection reason if it was rejected (also logged)."""
+        kind = msg.get_type()
+        handler = _HANDLERS.get(kind)
+        if handler is None:
+            return None
+        reason = handler(self, msg, now)
+        if reason is not None:
+            self.rejected += 1
+            first = self._bad.get(kind) != reason
+            self._bad[kind] = reason
+            (log.warning if first else log.debug)("rejected %s: %s", kind, reason)
+        else:
+            self._bad.pop(kind, None)
+        return reason
+
+    def _heartbeat(self, m, now: float) -> str | None:
+        if not m.base_mode & MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
+            return f"HEARTBEAT without custom mode (base_mode {m.base_mode:#x})"
+        self.mode = rover_mode_name(int(m.custom_mode), int(m.type))
+        self.armed = bool(m.base_mode & MAV_MODE_FLAG_SAFETY_ARMED)
+        self.system_status = int(m.system_status)
+        self.last_heartbeat_s = now
+        return None
+
+    def _global_position(self, m, now: float) -> str | None:
+        if m.lat == INT32_MAX or m.lon == INT32_MAX:
+            return "position unknown (INT32_MAX)"
+        lat, lon = m.lat * 1e-7, m.lon * 1e-7
+        if abs(lat) > 90.0 or abs(lon) > 180.0:
+            return f"position out of range lat={lat:.7f} lon={lon:.7f}"
+        if m.lat == 0 and m.lon == 0:
+            return "position 0,0 (no fix)"
+        vn, ve = m.vx * 0.01, m.vy * 0.01
+        if math.hypot(vn, ve) > self.cfg.max_sog_mps:
+            return f"ground speed {math.hypot(vn, ve):.1f} m/s above {self.cfg.max_sog_mps:g} m/s"
+        self._pos = _Position(now, lat, lon, vn, ve)
+        return None
+
+    def _attitude(self, m, now: float) -> str | None:
+        if not (math.isfinite(m.yaw) and math.isfinite(m.yawspeed)):
+            return f"non-finite yaw={m.yaw!r} yawspeed={m.yawspeed!r}"
+        if abs(m.yaw) > 2 * math.pi + 1e-3:
+            return f"yaw {m.yaw:.3f} rad out of range"
+        if abs(m.yawspeed) > self.cfg.max_yaw_rate_rps:
+            return f"yaw rate {m.yawspeed:.2f} rad/s above {self.cfg.max_yaw_rate_rps:g} rad/s"
+        self._att = _Attitude(now, wrap_pi(float(m.yaw)), float(m.yawspeed))
+        return None
+
+    def _gps_raw(self, m, now: float) -> str | None:
+        self._gps_fix = (now, int(m.fix_type))
+        return None
+
+    def _local_position(self, m, now: float) -> str | None:
+        values = (m.x, m.y, m.z, m.vx, m.vy, m.vz)
+        if not all(math.isfinite(v) for v in values):
+            return f"non-finite local position/velocity {values}"
+        return None
+
+    def _servo_output(self, m, now: float) -> str | None:
+        if self.feedback_mapping is None:
+            return None
+        st = getattr(m, f"servo{self.feedback_mapping.steering.channel}_raw", 0)
+        th = getattr(m, f"servo{self.feedback_mapping.throttle.channel}_raw", 0)
+        if st and th:
+            self._servo = (now, float(st), float(th))
+        return None
+
+    def _mission_current(self, m, now: float) -> str | None:
+        self.mission_seq = int(m.seq)
+        self.mission_total = int(getattr(m, "total", UINT16_MAX))
+        return None
+
+    # -- output -------------------------------------------------------------------------------------
+
+    def heartbeat_age(self, now: float) -> float:
+        return math.inf if self.last_heartbeat_s is None else now - self.last_heartbeat_s
+
+    def sample(self, now: float) -> StateSample:
+        """The VesselState at ``now`` (injected clock), or why there is none."""
+        c = self.cfg
+        pos_age = math.inf if self._pos is None else now - self._pos.time_s
+        att_age = math.inf if self._att is None else now - self._att.time_s
+
+        def reject(reason: str) -> StateSample:
+            return StateSample(None, reason, pos_age, att_age)
+
+        for kind in ("GLOBAL_POSITION_INT", "ATTITUDE", "LOCAL_POSITION_NED"):
+            if kind in self._bad:
+                return reject(f"last {kind} invalid: {self._bad[kind]}")
+        if self.origin is None:
+            return reject("no mission origin (home) yet")
+        if self._pos is None:
+            return reject("no GLOBAL_POSITION_INT received")
+        if self._att is None:
+            return reject("no ATTITUDE received")
+        if pos_age > c.stale_position_s:
+            return reject(f"position stale ({pos_age:.2f} s > {c.stale_position_s:g} s)")
+        if att_age > c.stale_attitude_s:
+            return reject(f"attitude stale ({att_age:.2f} s > {c.stale_attitude_s:g} s)")
+        if self.heartbeat_age(now) > c.stale_heartbeat_s:
+            return reject(f"heartbeat stale ({self.heartbeat_age(now):.2f} s)")
+        if self._gps_fix is None or now - self._gps_fix[0] > 3.0 * max(1.0, c.stale_position_s):
+            return reject("no recent GPS_RAW_INT (fix unknown)")
+        if self._gps_fix[1] < 3:
+            return reject(f"no 3D GPS fix (fix_type {self._gps_fix[1]})")
+        p, a = self._pos, self._att
+        n, e, _ = self.origin.to_ned(p.lat_deg, p.lon_deg, 0.0)
+        sog = math.hypot(p.v_north_mps, p.v_east_mps)
+        cog = math.atan2(p.v_east_mps, p.v_north_mps) if sog >= COG_MIN_SOG_MPS else a.yaw_rad
+        thr_fb = rud_fb = None
+        if self._servo is not None and self.feedback_mapping is not None and now - self._servo[0] < 1.0:
+            fb = self.feedback_mapping.feedback(self._servo[1], self._servo[2])
+            thr_fb, rud_fb = fb.throttle, fb.rudder
+        state = VesselState(p.time_s, float(n), float(e), sog, wrap_pi(cog), a.yaw_rad, a.yaw_rate_rps,
+                            thr_fb, rud_fb, self.mode, self.armed)
+        if not state.is_finite():
+            return reject(f"non-finite state {state}")
+        return StateSample(state, None, pos_age, att_age)
+
+    def clear(self) -> None:
+        """Forget all inputs (link loss / autopilot reboot); the origin stays."""
+        self._pos = self._att = self._gps_fix = self._servo = None
+        self._bad.clear()
+        self.mode, self.armed = "", False
+        self.last_heartbeat_s = None
+        self.mission_total = self.mission_seq = None
+
+
+_HANDLERS = {
+    "HEARTBEAT": Telemetry._heartbeat,
+    "GLOBAL_POSITION_INT": Telemetry._global_position,
+    "ATTITUDE": Telemetry._attitude,
+    "GPS_RAW_INT": Telemetry._gps_raw,
+    "LOCAL_POSITION_NED": Telemetry._local_position,
+    "SERVO_OUTPUT_RAW": Telemetry._servo_output,
+    "MISSION_CURRENT": Telemetry._mission_current,
+}

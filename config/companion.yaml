@@ -1,0 +1,51 @@
+# The companion process (companion run). Units in the key names; angles in degrees only at edges.
+link:
+  connect: tcp:127.0.0.1:5762        # pymavlink URL: udpin:0.0.0.0:14551, udpout:host:port, tcp:host:port, /dev/ttyACM0
+  baud: 921600                       # serial only
+  vehicle_sysid: 1                   # the autopilot's sysid; the companion uses it too (compid 191)
+  autopilot_compid: 1
+  companion_compid: 191              # MAV_COMP_ID_ONBOARD_COMPUTER
+  gcs_sysid: null                    # null = read SYSID_MYGCS / MAV_GCS_SYSID (RC overrides are sent from it)
+  engage_mode: MANUAL                # MANUAL for output direct, GUIDED for output guided
+  output: direct                     # direct = RC_CHANNELS_OVERRIDE in MANUAL; guided = SET_POSITION_TARGET_LOCAL_NED
+  direct_message: rc_override        # or manual_control
+  controller_rate_hz: 10.0
+  heartbeat_rate_hz: 1.0
+  link_timeout_s: 3.0                # no autopilot HEARTBEAT this long = link lost
+  reconnect_delay_s: 1.0
+  stale_position_s: 1.0              # DESIGN.md: no position for > 1 s = stale
+  stale_attitude_s: 0.5
+  stale_heartbeat_s: 3.0
+  max_sog_mps: 30.0
+  max_yaw_rate_rps: 3.0
+  max_mission_radius_m: 50000.0
+  max_mission_speed_mps: 25.0
+  default_acceptance_radius_m: 10.0
+  mission_poll_period_s: 15.0        # periodic re-download + hash
+  mission_request_timeout_s: 1.5     # mission protocol: 1.5 s, 5 retries (reference sec. 3.1)
+  mission_retries: 5
+  param_timeout_s: 0.5
+  param_retries: 3
+  stream_rates_hz:                   # SET_MESSAGE_INTERVAL on every (re)connect (reference sec. 2.2)
+    ATTITUDE: 20.0
+    GLOBAL_POSITION_INT: 10.0
+    LOCAL_POSITION_NED: 10.0
+    GPS_RAW_INT: 5.0
+    VFR_HUD: 5.0
+    SERVO_OUTPUT_RAW: 10.0
+    RC_CHANNELS: 5.0
+    NAV_CONTROLLER_OUTPUT: 2.0
+    SYS_STATUS: 2.0
+    MISSION_CURRENT: 1.0
+    EKF_STATUS_REPORT: 1.0
+    BATTERY_STATUS: 1.0
+    HOME_POSITION: 1.0
+    SYSTEM_TIME: 1.0
+
+# Placeholder LOS waypoint follower (replaced by the control and planning layers).
+follower:
+  cruise_speed_mps: 5.0
+  lookahead_m: 40.0
+  speed_gain_per_mps: 0.08
+  throttle_per_mps: 0.055
+  course_gain_per_rad: 1.2

@@ -9,6 +9,7 @@ link:
   engage_mode: MANUAL                # MANUAL for output direct, GUIDED for output guided
   output: direct                     # direct = RC_CHANNELS_OVERRIDE in MANUAL; guided = SET_POSITION_TARGET_LOCAL_NED
   direct_message: rc_override        # or manual_control
+  idle_output: release               # direct path when not engaged: release (RC receiver on board) or neutral
   controller_rate_hz: 10.0
   heartbeat_rate_hz: 1.0
   link_timeout_s: 3.0                # no autopilot HEARTBEAT this long = link lost

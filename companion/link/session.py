@@ -47,6 +47,8 @@ CommandSource = Callable[[VesselState, Mission], Command]
 
 _SYSID_GCS_NAMES = ("SYSID_MYGCS", "MAV_GCS_SYSID")
 _MISSION_RETRY_S = 2.0
+#: a disengage releases the output on this many consecutive ticks (a lost frame must not keep the boat going)
+RELEASE_REPEATS = 3
 
 
 @dataclass(frozen=True)
@@ -86,6 +88,7 @@ class LinkSession:
         self.fault: str | None = None
         self.last_sample: StateSample | None = None
         self.commands_sent = 0
+        self._releases_due = 0
         self.events: list[tuple[float, str, str]] = []
 
     # -- link task ------------------------------------------------------------------------------------
@@ -103,7 +106,9 @@ class LinkSession:
                 if fetcher is not None:
                     fetcher.handle(m, now)
             if m.get_type() == "COMMAND_ACK" and m.result != 0:
-                log.warning("autopilot refused command %d (result %d)", m.command, m.result)
+                # SET_MESSAGE_INTERVAL for a message the autopilot does not have is refused: not a problem
+                (log.info if m.command == 511 else log.warning)("autopilot refused command %d (result %d)",
+                                                                 m.command, m.result)
             elif m.get_type() == "STATUSTEXT":
                 log.info("autopilot: %s", m.text)
         self._tick_params(now)
@@ -292,7 +297,12 @@ class LinkSession:
             self._report_transition(tr.kind, tr.reason)
         if not self.supervisor.engaged:
             if tr is not None and tr.kind == "disengage":
+                self._releases_due = RELEASE_REPEATS
+            if self._releases_due > 0:
+                self._releases_due -= 1
                 self._release()
+            elif self.cfg.idle_output == "neutral" and isinstance(self.output, DirectOutput) and self.link.connected:
+                self.output.send(ActuatorCommand(0.0, 0.0))  # RC "sticks centred": zero throttle, rudder amidships
             if self.fault and not (t.armed and t.mode == self.cfg.engage_mode):
                 self.fault = None  # the operator took over: the fault is acknowledged
             return TickResult(None, False, self.supervisor.last_reason)
@@ -305,6 +315,7 @@ class LinkSession:
                                                          mission_reason, self.fault))
             if tr is not None:
                 self._report_transition(tr.kind, tr.reason)
+            self._releases_due = RELEASE_REPEATS - 1
             self._release()
             return TickResult(None, False, self.supervisor.last_reason)
         return TickResult(cmd, True, self.supervisor.last_reason)
@@ -326,7 +337,11 @@ class LinkSession:
         self.commands_sent += 1
 
     def _release(self) -> None:
-        if self.output is not None and self.link.connected:
+        if self.output is None or not self.link.connected:
+            return
+        if self.cfg.idle_output == "neutral" and isinstance(self.output, DirectOutput):
+            self.output.send(ActuatorCommand(0.0, 0.0))
+        else:
             self.output.release()
 
     def _report_transition(self, kind: str, reason: str) -> None:

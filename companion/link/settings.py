@@ -24,6 +24,9 @@ class LinkConfig:
     output: str = param("direct", choices=("direct", "guided"), doc="output path")
     direct_message: str = param("rc_override", choices=("rc_override", "manual_control"),
                                 doc="message of the direct path")
+    idle_output: str = param("release", choices=("release", "neutral"),
+                             doc="direct path while not engaged: release the channels (boats with an RC receiver) "
+                                 "or hold them neutral (receiver-less boats: keeps MANUAL selectable)")
     controller_rate_hz: float = param(10.0, min=1.0, max=50.0, doc="command rate")
     heartbeat_rate_hz: float = param(1.0, min=0.2, max=10.0)
     link_timeout_s: float = param(3.0, min=0.5, max=60.0, doc="no autopilot HEARTBEAT for this long = link lost")

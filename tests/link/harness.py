@@ -1,0 +1,118 @@
+"""Integration-test harness: the bundled SITL over real TCP sockets, in lock-step or real time."""
+
+from __future__ import annotations
+
+import dataclasses
+import socket
+import time
+
+from companion.link.connection import mavlink, mavutil
+from companion.link.settings import LinkConfig, load_follower_config
+from companion.run_cli import CompanionApp, PlaceholderGuidance
+from sitl.config import load_sitl_config
+from sitl.mission_server import MissionItem
+from sitl.simulator import Simulator
+
+SIM_STEP_S = 0.02
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def make_sim(params: dict | None = None, gcs_port: int | None = None, companion_port: int | None = None,
+             seed: int = 1) -> Simulator:
+    cfg = load_sitl_config()
+    ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=gcs_port or free_port(),
+                             companion_tcp_port=companion_port or free_port(), udp_out_port=0)
+    return Simulator(dataclasses.replace(cfg, endpoints=ep, params={**cfg.params, **(params or {})}, seed=seed))
+
+
+def link_config(sim: Simulator, **kw) -> LinkConfig:
+    return dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{sim.ports['companion']}", **kw)
+
+
+def make_app(sim: Simulator, clock=None, tlog_path=None, **kw) -> CompanionApp:
+    cfg = link_config(sim, **kw)
+    source = PlaceholderGuidance(load_follower_config(), cfg.output)
+    return CompanionApp(cfg, source, tlog_path=tlog_path, clock=clock or (lambda: sim.time_s))
+
+
+class LockStep:
+    """Advance the simulator and the companion together on the simulator's clock."""
+
+    def __init__(self, sim: Simulator, app: CompanionApp | None, gcs: Gcs | None = None):
+        self.sim, self.app, self.gcs = sim, app, gcs
+
+    def run(self, seconds: float, until=None) -> bool:
+        end = self.sim.time_s + seconds
+        while self.sim.time_s < end - 1e-9:
+            self.sim.step(SIM_STEP_S)
+            if self.app is not None:
+                self.app.scheduler.step()
+            if self.gcs is not None:
+                self.gcs.drain()
+            if until is not None and until():
+                return True
+        return until is None
+
+
+class Gcs:
+    """A minimal ground station (sysid 255, compid 190) on the SITL's GCS port."""
+
+    def __init__(self, port: int):
+        self.conn = mavutil.mavlink_connection(f"tcp:127.0.0.1:{port}", source_system=255, source_component=190)
+        self.conn.mav.heartbeat_send(6, 8, 0, 0, 4)
+        self.received: list = []
+
+    def drain(self) -> None:
+        while (m := self.conn.recv_msg()) is not None:
+            if m.get_type() in ("STATUSTEXT", "NAMED_VALUE_FLOAT", "COMMAND_ACK"):
+                self.received.append(m)
+
+    def arm(self, arm: bool = True) -> None:
+        self.conn.mav.command_long_send(1, 1, 400, 0, 1.0 if arm else 0.0, 0, 0, 0, 0, 0, 0)
+
+    def mode(self, name: str) -> None:
+        number = {v: k for k, v in mavutil.mode_mapping_rover.items()}[name]
+        self.conn.mav.command_long_send(1, 1, 176, 0, 1.0, float(number), 0, 0, 0, 0, 0)
+
+    def texts(self) -> list[str]:
+        return [m.text for m in self.received if m.get_type() == "STATUSTEXT"]
+
+    def close(self) -> None:
+        self.conn.close()
+
+
+def waypoint_items(sim: Simulator, points_ne: list[tuple[float, float]], speed_mps: float | None = None,
+                   extra: list[MissionItem] | None = None) -> list[MissionItem]:
+    """Mission items (without home) at NED points around the SITL home."""
+    items = []
+    if speed_mps is not None:
+        items.append(MissionItem(0, 2, 178, 0, 1, 0.0, speed_mps, -1.0, 0.0, 0, 0, 0.0))
+    for n, e in points_ne:
+        lat, lon, _ = sim.origin.to_geodetic(n, e, 0.0)
+        items.append(MissionItem(0, 3, 16, 0, 1, 0.0, 0.0, 0.0, 0.0, int(round(lat * 1e7)), int(round(lon * 1e7)),
+                                 0.0))
+    return items + (extra or [])
+
+
+def sent_by(sim: Simulator, kinds: set[str]):
+    """Record messages of ``kinds`` the simulator receives: list of (sim time, msg)."""
+    seen = []
+    sim.observers.append(lambda link, msg: seen.append((sim.time_s, msg)) if msg.get_type() in kinds else None)
+    return seen
+
+
+def wait_for(cond, timeout_s: float, poll_s: float = 0.05) -> bool:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(poll_s)
+    return cond()
+
+
+__all__ = ["mavlink", "Gcs", "LockStep", "make_app", "make_sim", "waypoint_items", "sent_by", "wait_for"]

@@ -7,7 +7,7 @@
   RC overrides, which ArduPilot accepts from the GCS sysid alone (reference sec. 1.1).
 * The autopilot is recognised by its HEARTBEAT (vehicle sysid, autopilot compid, autopilot != INVALID).
   Link loss = no such HEARTBEAT for ``link_timeout_s`` or the transport closing; the transport is then
-  reopened every ``reconnect_delay_s``. A reboot is seen as time_boot_ms going backwards.
+  reopened every ``reconnect_delay_s``. A reboot is seen as SYSTEM_TIME.time_boot_ms going backwards.
 * SET_MESSAGE_INTERVAL for the message set of reference sec. 2.2 on every (re)connect.
 * Every frame, both directions, goes to the tlog at this boundary (reference sec. 6.5).
 """
@@ -200,7 +200,7 @@ class MavlinkLink:
                                                          f"type {m.type} autopilot {m.autopilot}"))
                     self.request_streams()
             boot = getattr(m, "time_boot_ms", None)
-            if boot is not None and m.get_type() in ("SYSTEM_TIME", "ATTITUDE", "GLOBAL_POSITION_INT"):
+            if boot is not None and m.get_type() == "SYSTEM_TIME":
                 self._check_boot(int(boot), events)
             msgs.append(m)
         now = self.clock()

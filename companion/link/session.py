@@ -82,6 +82,7 @@ class LinkSession:
         self.mission_problem: str | None = "no mission downloaded yet"
         self.mission_listeners: list[Callable[[ParsedMission], None]] = []
         self._last_download_s = -math.inf
+        self._downloaded_total: int | None = None
         self._want_download = False
         self._was_armed = False
         self._last_mode = ""
@@ -219,10 +220,11 @@ class LinkSession:
         if t.mode == self.cfg.engage_mode and self._last_mode != self.cfg.engage_mode and t.armed:
             self._want_download = True  # on the operator selecting the engage mode
         self._was_armed, self._last_mode = t.armed, t.mode
-        if (self.mission is not None and t.mission_total is not None and t.mission_total != self.mission.total
+        if (self._downloaded_total is not None and t.mission_total is not None
+                and t.mission_total != self._downloaded_total
                 and not self.downloader.busy and now - self._last_download_s > _MISSION_RETRY_S):
             log.info("MISSION_CURRENT.total %d != %d: mission changed on the autopilot", t.mission_total,
-                     self.mission.total)
+                     self._downloaded_total)
             self._want_download = True
         if now - self._last_download_s > self.cfg.mission_poll_period_s:
             self._want_download = True
@@ -246,6 +248,7 @@ class LinkSession:
 
     def _mission_downloaded(self, items, now: float) -> None:
         took = self.downloader.finished_s - self.downloader.started_s
+        self._downloaded_total = len(items) - 1
         try:
             parsed = parse_mission(items, max_radius_m=self.cfg.max_mission_radius_m,
                                    max_speed_mps=self.cfg.max_mission_speed_mps,

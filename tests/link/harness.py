@@ -34,29 +34,97 @@ def link_config(sim: Simulator, **kw) -> LinkConfig:
     return dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{sim.ports['companion']}", **kw)
 
 
-def make_app(sim: Simulator, clock=None, tlog_path=None, **kw) -> CompanionApp:
+def make_app(sim: Simulator, clock=None, tlog_path=None, port: int | None = None, **kw) -> CompanionApp:
     cfg = link_config(sim, **kw)
+    if port is not None:
+        cfg = dataclasses.replace(cfg, connect=f"tcp:127.0.0.1:{port}")
     source = PlaceholderGuidance(load_follower_config(), cfg.output)
     return CompanionApp(cfg, source, tlog_path=tlog_path, clock=clock or (lambda: sim.time_s))
 
 
-class LockStep:
-    """Advance the simulator and the companion together on the simulator's clock."""
+class StepClock:
+    """The companion's clock in lock-step: advanced by the harness (also while no simulator runs)."""
 
-    def __init__(self, sim: Simulator, app: CompanionApp | None, gcs: Gcs | None = None):
-        self.sim, self.app, self.gcs = sim, app, gcs
+    def __init__(self):
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+class LockStep:
+    """Advance the simulator (if any), a proxy (if any) and the companion together, 20 ms per step."""
+
+    def __init__(self, sim: Simulator | None, app: CompanionApp | None, gcs: Gcs | None = None,
+                 clock: StepClock | None = None, proxy: Proxy | None = None):
+        self.sim, self.app, self.gcs, self.clock, self.proxy = sim, app, gcs, clock, proxy
 
     def run(self, seconds: float, until=None) -> bool:
-        end = self.sim.time_s + seconds
-        while self.sim.time_s < end - 1e-9:
-            self.sim.step(SIM_STEP_S)
+        for _ in range(int(round(seconds / SIM_STEP_S))):
+            if self.sim is not None:
+                self.sim.step(SIM_STEP_S)
+            if self.clock is not None:
+                self.clock.t = round(self.clock.t + SIM_STEP_S, 6)
+            if self.proxy is not None:
+                self.proxy.pump()
             if self.app is not None:
                 self.app.scheduler.step()
+            if self.proxy is not None:
+                self.proxy.pump()
             if self.gcs is not None:
                 self.gcs.drain()
             if until is not None and until():
                 return True
         return until is None
+
+
+class Proxy:
+    """A TCP relay between the companion and the SITL's companion port, pumped in lock-step.
+
+    ``inject(frame)`` puts bytes into the autopilot->companion stream; ``cut = True`` drops both
+    directions (a dead radio link with the sockets still up).
+    """
+
+    def __init__(self, upstream_port: int):
+        self.upstream_port = upstream_port
+        self.server = socket.socket()
+        self.server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self.server.bind(("127.0.0.1", 0))
+        self.server.listen(1)
+        self.server.setblocking(False)
+        self.port = self.server.getsockname()[1]
+        self.client: socket.socket | None = None
+        self.upstream: socket.socket | None = None
+        self.cut = False
+        self._inject = bytearray()
+
+    def inject(self, data: bytes) -> None:
+        self._inject += data
+
+    def pump(self) -> None:
+        if self.client is None:
+            try:
+                self.client, _ = self.server.accept()
+            except BlockingIOError:
+                return
+            self.client.setblocking(False)
+            self.upstream = socket.create_connection(("127.0.0.1", self.upstream_port))
+            self.upstream.setblocking(False)
+        for src, dst in ((self.client, self.upstream), (self.upstream, self.client)):
+            try:
+                data = src.recv(65536)
+            except BlockingIOError:
+                data = None
+            if data and not self.cut:
+                dst.sendall(data)
+        if self._inject:
+            self.client.sendall(bytes(self._inject))
+            self._inject.clear()
+
+    def close(self) -> None:
+        for s in (self.client, self.upstream, self.server):
+            if s is not None:
+                s.close()
 
 
 class Gcs:
@@ -115,4 +183,10 @@ def wait_for(cond, timeout_s: float, poll_s: float = 0.05) -> bool:
     return cond()
 
 
-__all__ = ["mavlink", "Gcs", "LockStep", "make_app", "make_sim", "waypoint_items", "sent_by", "wait_for"]
+def frame_from(msg, sysid: int = 1, compid: int = 1) -> bytes:
+    """``msg`` packed as if sent by (sysid, compid)."""
+    return bytes(msg.pack(mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)))
+
+
+__all__ = ["mavlink", "Gcs", "LockStep", "Proxy", "StepClock", "frame_from", "make_app", "make_sim",
+           "waypoint_items", "sent_by", "wait_for"]

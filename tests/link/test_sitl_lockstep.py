@@ -132,3 +132,43 @@ def test_neutral_idle_output_keeps_manual_selectable_and_reengages_by_the_rules(
         app.shutdown()
         gcs.close()
         sim.stop()
+
+
+@pytest.mark.parametrize("kw, mode", [(dict(direct_message="manual_control"), "MANUAL"),
+                                      (dict(output="guided", engage_mode="GUIDED"), "GUIDED")])
+def test_other_output_paths_drive_the_boat(kw, mode):
+    sim = make_sim({"RC_OVERRIDE_TIME": 1.0})
+    app = make_app(sim, **kw)
+    gcs = Gcs(sim.ports["gcs"])
+    ls = LockStep(sim, app, gcs)
+    kinds = {"MANUAL_CONTROL", "SET_POSITION_TARGET_LOCAL_NED", "RC_CHANNELS_OVERRIDE"}
+    seen = sent_by(sim, kinds)
+    try:
+        sim.mission.set_items(waypoint_items(sim, [(0.0, 400.0)], speed_mps=5.0))
+        s = app.session
+        assert ls.run(10.0, until=lambda: s.mission is not None and s.mission_problem is None and s.output)
+        gcs.arm()
+        ls.run(0.3)
+        gcs.mode(mode)
+        assert ls.run(5.0, until=lambda: s.supervisor.engaged), s.supervisor.last_reason
+        ls.run(30.0)
+        tr = sim.boat.truth
+        assert tr.sog_mps > 3.0 and tr.east_m > 40.0  # heading for the waypoint east of home
+        types = {m.get_type() for _, m in seen}
+        if mode == "GUIDED":
+            assert types == {"SET_POSITION_TARGET_LOCAL_NED"}
+            sp = [m for _, m in seen][-1]
+            assert sp.type_mask == 1511 and sp.coordinate_frame == 8 and sp.get_srcSystem() == 1
+            assert sp.vx == pytest.approx(5.0)
+        else:
+            assert types == {"MANUAL_CONTROL"}
+            assert all(m.get_srcSystem() == 255 and m.target == 1 for _, m in seen)
+        gcs.mode("HOLD")
+        assert ls.run(1.5, until=lambda: not s.supervisor.engaged)
+        n = len(seen)
+        ls.run(2.0)
+        assert len(seen) - n <= 3  # the release(s), then silence
+    finally:
+        app.shutdown()
+        gcs.close()
+        sim.stop()

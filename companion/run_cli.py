@@ -118,11 +118,12 @@ class CompanionApp:
                 for name, value in report().items():
                     s.reporter.value(name, value)
         if self.notifier is not None:
-            if not self._ready_sent and s.link.connected:
+            if not self._ready_sent:  # the loop runs; STATUS says whether the autopilot is there
                 self.notifier.notify("READY=1")
                 self._ready_sent = True
             self.notifier.notify("WATCHDOG=1")
-            self.notifier.notify(f"STATUS={'engaged' if s.supervisor.engaged else s.supervisor.last_reason}")
+            status = "engaged" if s.supervisor.engaged else s.supervisor.last_reason
+            self.notifier.notify(f"STATUS={status if s.link.connected else 'waiting for the autopilot'}")
         if self.tlog is not None:
             self.tlog.flush()
 
@@ -145,7 +146,8 @@ class CompanionApp:
 def add_arguments(parser) -> None:
     parser.add_argument("--connect", help="autopilot URL (default: link.connect of the config)")
     parser.add_argument("--config", default=str(DEFAULT_CONFIG), help="companion YAML (default: %(default)s)")
-    parser.add_argument("--tlog", help="record both directions of the link as a .tlog here")
+    parser.add_argument("--tlog", help="record both directions of the link as a .tlog here ('{time}' in the "
+                                       "name becomes the UTC start time)")
     parser.add_argument("--output", choices=("direct", "guided"), help="output path (default: from the config)")
     parser.add_argument("--gcs-sysid", type=int, help="send RC overrides as this sysid (default: SYSID_MYGCS)")
 
@@ -175,7 +177,8 @@ def main(args) -> int:
     logging.getLogger("companion").setLevel(min(logging.getLogger().getEffectiveLevel(), logging.INFO))
     cfg = config_from_args(args)
     source = PlaceholderGuidance(load_follower_config(args.config), cfg.output)
-    app = CompanionApp(cfg, source, tlog_path=args.tlog, notifier=_notifier())
+    tlog = args.tlog.replace("{time}", time.strftime("%Y%m%d-%H%M%S", time.gmtime())) if args.tlog else None
+    app = CompanionApp(cfg, source, tlog_path=tlog, notifier=_notifier())
     signal.signal(signal.SIGTERM, app.stop)
     signal.signal(signal.SIGINT, app.stop)
     log.info("companion: connecting to %s, output %s in %s", cfg.connect, cfg.output, cfg.engage_mode)

@@ -1,9 +1,11 @@
 """Real-time tests over real sockets: MAVProxy as the ground station, the companion as a process
 (SIGKILL -> the SITL's failsafe stops the boat; SIGTERM -> clean release), and its tlog replayed."""
 
+import contextlib
 import math
 import os
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -21,10 +23,12 @@ MAVPROXY = Path(sys.executable).parent / "mavproxy.py"
 RC_OVERRIDE_TIME_S, FS_TIMEOUT_S = 1.0, 1.5
 
 
-def _env():
+def _env(notify_socket: str | None = None):
     env = dict(os.environ)
     env["PYTHONPATH"] = str(REPO) + os.pathsep + env.get("PYTHONPATH", "")
     env.pop("NOTIFY_SOCKET", None)
+    if notify_socket:
+        env["NOTIFY_SOCKET"] = notify_socket
     return env
 
 
@@ -89,12 +93,12 @@ def test_mission_uploaded_by_mavproxy_is_detected_and_parsed(tmp_path):
         sim.stop()
 
 
-def _start_companion(sim, tmp_path, name):
+def _start_companion(sim, tmp_path, name, notify_socket=None):
     log = (tmp_path / f"{name}.log").open("w")
     tlog = tmp_path / f"{name}.tlog"
     proc = subprocess.Popen([sys.executable, "-m", "companion.cli", "-v", "run", "--connect",
                              f"tcp:127.0.0.1:{sim.ports['companion']}", "--tlog", str(tlog)],
-                            stdout=log, stderr=subprocess.STDOUT, env=_env(), cwd=tmp_path)
+                            stdout=log, stderr=subprocess.STDOUT, env=_env(notify_socket), cwd=tmp_path)
     return proc, tlog, tmp_path / f"{name}.log"
 
 
@@ -150,7 +154,10 @@ def test_sigterm_releases_and_the_tlog_replays_both_directions(tmp_path):
     sim = make_sim({"RC_OVERRIDE_TIME": RC_OVERRIDE_TIME_S})
     sim.start(1.0)
     gcs = Gcs(sim.ports["gcs"])
-    proc, tlog, logfile = _start_companion(sim, tmp_path, "stopped")
+    notify = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)  # stands in for systemd's notify socket
+    notify.bind(str(tmp_path / "notify"))
+    notify.settimeout(0.1)
+    proc, tlog, logfile = _start_companion(sim, tmp_path, "stopped", str(tmp_path / "notify"))
     try:
         overrides = _engage_process(sim, gcs, proc, logfile)
         time.sleep(1.0)
@@ -163,7 +170,13 @@ def test_sigterm_releases_and_the_tlog_replays_both_directions(tmp_path):
         gcs.drain()
         assert any("companion stopping" in t for t in gcs.texts())
         assert any("engaged" in t for t in gcs.texts())
+        notes = []
+        with contextlib.suppress(TimeoutError):
+            while True:
+                notes.append(notify.recv(4096).decode())
+        assert "READY=1" in notes and notes.count("WATCHDOG=1") >= 3 and "STATUS=engaged" in notes
     finally:
+        notify.close()
         if proc.poll() is None:
             proc.kill()
             proc.wait(10)

@@ -83,6 +83,8 @@ class LinkSession:
         self.mission_listeners: list[Callable[[ParsedMission], None]] = []
         self._last_download_s = -math.inf
         self._downloaded_total: int | None = None
+        self._download_failed = False
+        self._output_built = False
         self._want_download = False
         self._was_armed = False
         self._last_mode = ""
@@ -143,6 +145,7 @@ class LinkSession:
         self.params.start(now)
         self.rc_params = None
         self.output = None
+        self._output_built = False
         self.output_problem = "autopilot parameters not read yet"
 
     def _tick_params(self, now: float) -> None:
@@ -154,7 +157,8 @@ class LinkSession:
             self._params_read(now)
         if self.rc_params is not None:
             self.rc_params.tick(now)
-            if self.rc_params.done and self.output is None:
+            if self.rc_params.done and not self._output_built:
+                self._output_built = True
                 self._build_output()
 
     def _params_read(self, now: float) -> None:
@@ -228,11 +232,10 @@ class LinkSession:
             self._want_download = True
         if now - self._last_download_s > self.cfg.mission_poll_period_s:
             self._want_download = True
-        if self.mission is None and self.downloader.status is DownloadStatus.FAILED \
-                and now - self._last_download_s > _MISSION_RETRY_S:
+        if self._download_failed and now - self._last_download_s > _MISSION_RETRY_S:
             self._want_download = True
         if self._want_download and self.link.connected and not self.downloader.busy:
-            self._want_download = False
+            self._want_download = self._download_failed = False
             self._last_download_s = now
             self.downloader.start(now)
         self.downloader.tick(now)
@@ -241,10 +244,10 @@ class LinkSession:
             self._mission_downloaded(self.downloader.items, now)
         elif self.downloader.status is DownloadStatus.FAILED:
             self.downloader.status = DownloadStatus.IDLE
-            self.downloader.error, err = "", self.downloader.error
-            if self.mission is None or (t.mission_total is not None and t.mission_total != self.mission.total):
-                self.mission_problem = f"mission download failed: {err}"
-            self.downloader.status = DownloadStatus.FAILED
+            self._download_failed = True  # retried after _MISSION_RETRY_S
+            outdated = t.mission_total is not None and t.mission_total != self._downloaded_total
+            if self.mission is None or outdated:
+                self.mission_problem = f"mission download failed: {self.downloader.error}"
 
     def _mission_downloaded(self, items, now: float) -> None:
         took = self.downloader.finished_s - self.downloader.started_s

@@ -9,3 +9,7 @@ reporting   -- STATUSTEXT and NAMED_VALUE_FLOAT to the operator
 tlog        -- .tlog recording of both directions
 settings    -- the typed `link` section of config/companion.yaml
 """
+
+import os
+
+os.environ["MAVLINK20"] = "1"  # MAVLink 2, set before any submodule imports pymavlink (reference sec. 6.3)

@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import os
@@ -22,8 +23,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 os.environ["MAVLINK20"] = "1"  # before pymavlink loads its dialect (reference sec. 6.3)
-
-import contextlib
 
 from pymavlink import mavutil  # noqa: E402
 

@@ -4,9 +4,9 @@ import math
 
 import pytest
 
-from companion.link.actuators import DirectMapping, PwmMapping, mapping_from_params
+from companion.link.actuators import DirectMapping, DirectOutput, PwmMapping, mapping_from_params
 from companion.link.follower import WaypointFollower
-from companion.link.settings import FollowerConfig
+from companion.link.settings import FollowerConfig, LinkConfig
 from companion.link.supervisor import Supervisor, SupervisorInputs, check_failsafe_params
 from companion.state import ActuatorCommand, Mission, VesselState, Waypoint
 from sitl.autopilot import pwm_to_norm
@@ -131,3 +131,44 @@ def test_follower_steers_towards_the_leg_and_stops_at_the_end():
     assert out.active_index == 1 and abs(out.course_d_rad) < 0.2 and out.speed_d_mps == 5.0
     out = f.update(_state(198.0, 200.0, 0.0))
     assert out.done and out.command == ActuatorCommand(0.0, 0.0)
+
+
+def test_outputs_on_the_wire():
+    from companion.link.actuators import GuidedOutput, GuidedSetpoint
+    from companion.link.settings import load_link_config
+    from tests.link.wire import Capture, identity
+
+    sink = Capture()
+    out = DirectOutput(identity(255, 191, sink), DirectMapping(PwmMapping(1), PwmMapping(10)), 1)
+    out.send(ActuatorCommand(0.5, -0.25))
+    out.release()
+    cmd, rel = sink.messages()
+    assert cmd.get_srcSystem() == 255 and cmd.target_system == 1 and cmd.target_component == 1
+    assert (cmd.chan1_raw, cmd.chan10_raw, cmd.chan3_raw, cmd.chan11_raw) == (1352, 1765, 65535, 0)  # 1470 - 0.25 * 470, 1530 + 0.5 * 470
+    assert (rel.chan1_raw, rel.chan10_raw, rel.chan3_raw) == (0, 65534, 65535)  # release: 0 / UINT16_MAX-1
+    g = GuidedOutput(identity(1, 191, sink), 1)
+    g.send(GuidedSetpoint(4.0, heading_rad=3.0), current_heading_rad=-3.0)
+    g.send(GuidedSetpoint(4.0, yaw_rate_rps=-0.1))
+    with pytest.raises(ValueError, match="current heading"):
+        g.send(GuidedSetpoint(4.0, heading_rad=1.0))
+    with pytest.raises(ValueError, match="exactly one"):
+        GuidedSetpoint(1.0)
+    heading, rate = sink.messages()
+    assert heading.type_mask == 2535 and heading.coordinate_frame == 8 and heading.vx == 4.0
+    assert heading.yaw == pytest.approx(6.0 - 2 * math.pi, abs=1e-6)  # relative in BODY_NED, wrapped
+    assert rate.type_mask == 1511 and rate.yaw_rate == pytest.approx(-0.1)
+    # the shipped config is complete and consistent with the code's defaults
+    assert load_link_config() == LinkConfig()
+
+
+def test_config_rejects_inconsistent_output_and_mode(tmp_path):
+    from companion.config import ConfigError
+    from companion.link.settings import load_link_config
+
+    f = tmp_path / "c.yaml"
+    f.write_text("link:\n  output: guided\n  engage_mode: MANUAL\n")
+    with pytest.raises(ConfigError, match="needs engage_mode GUIDED"):
+        load_link_config(f)
+    f.write_text("link:\n  stale_position_s: 0.0\n")
+    with pytest.raises(ConfigError, match="stale_position_s"):
+        load_link_config(f)

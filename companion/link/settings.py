@@ -43,8 +43,8 @@ class LinkConfig:
     mission_poll_period_s: float = param(15.0, min=1.0, max=3600.0, doc="periodic mission re-download and hash")
     mission_request_timeout_s: float = param(1.5, min=0.1, max=10.0, doc="mission protocol per-request timeout")
     mission_retries: int = param(5, min=0, max=50)
-    param_timeout_s: float = param(1.0, min=0.1, max=10.0)
-    param_retries: int = param(5, min=0, max=50)
+    param_timeout_s: float = param(0.5, min=0.1, max=10.0)
+    param_retries: int = param(3, min=0, max=50)
     stream_rates_hz: dict[str, float] = param(
         {"ATTITUDE": 20.0, "GLOBAL_POSITION_INT": 10.0, "LOCAL_POSITION_NED": 10.0, "GPS_RAW_INT": 5.0,
          "VFR_HUD": 5.0, "SERVO_OUTPUT_RAW": 10.0, "RC_CHANNELS": 5.0, "NAV_CONTROLLER_OUTPUT": 2.0,

@@ -170,6 +170,10 @@ class LinkSession:
         if check.ok:
             log.info("failsafe parameters protect the boat: %s", check.summary)
         gcs = self.cfg.gcs_sysid if self.cfg.gcs_sysid is not None else p.first(*_SYSID_GCS_NAMES)
+        autopilot_gcs = p.first(*_SYSID_GCS_NAMES)
+        if self.cfg.output == "direct" and gcs is not None and autopilot_gcs is not None and gcs != autopilot_gcs:
+            self.reporter.status(reporting.CRITICAL, f"overrides sent as sysid {gcs:g} will be ignored: the "
+                                                     f"autopilot's GCS sysid is {autopilot_gcs:g}")
         if gcs is None:
             self.output_problem = "GCS sysid unknown (SYSID_MYGCS/MAV_GCS_SYSID not read and not configured)"
         else:

@@ -31,7 +31,7 @@ def make_sim(params: dict | None = None, gcs_port: int | None = None, companion_
 
 
 def link_config(sim: Simulator, **kw) -> LinkConfig:
-    return dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{sim.ports['companion']}", **kw)
+    return dataclasses.replace(LinkConfig(), **{"connect": f"tcp:127.0.0.1:{sim.ports['companion']}", **kw})
 
 
 def make_app(sim: Simulator, clock=None, tlog_path=None, port: int | None = None, **kw) -> CompanionApp:

@@ -1,12 +1,16 @@
 """The companion against the bundled SITL over real TCP sockets, in lock-step on the simulator's clock."""
 
+import dataclasses
+import logging
 import math
 
 import pytest
+from pymavlink import mavutil
 
 from companion.link.supervisor import Phase
 from sitl.autopilot import Mode
-from tests.link.harness import Gcs, LockStep, make_app, make_sim, sent_by, waypoint_items
+from sitl.simulator import Simulator
+from tests.link.harness import Gcs, LockStep, free_port, make_app, make_sim, sent_by, waypoint_items
 
 
 @pytest.fixture
@@ -172,3 +176,49 @@ def test_other_output_paths_drive_the_boat(kw, mode):
         app.shutdown()
         gcs.close()
         sim.stop()
+
+
+def test_udp_link_and_its_tlog(tmp_path):
+    """udpin: the SITL sends to our UDP port (like --out to a companion); pymavlink's own logfile misses UDP,
+    ours records both directions."""
+    port = free_port()
+    sim = make_sim({"RC_OVERRIDE_TIME": 1.0})
+    sim.stop()  # rebuild with UDP out to our port
+    sim = Simulator(dataclasses.replace(sim.config, endpoints=dataclasses.replace(sim.config.endpoints,
+                                                                                  udp_out_port=port)))
+    app = make_app(sim, tlog_path=tmp_path / "udp.tlog", connect=f"udpin:127.0.0.1:{port}")
+    gcs = Gcs(sim.ports["gcs"])
+    ls = LockStep(sim, app, gcs)
+    try:
+        s = app.session
+        assert ls.run(10.0, until=lambda: s.link.connected and s.output is not None and s.mission is not None)
+        ls.run(2.0)
+        assert s.sample().ok, s.last_sample.reason
+    finally:
+        app.shutdown()
+        gcs.close()
+        sim.stop()
+    r = mavutil.mavlink_connection(str(tmp_path / "udp.tlog"))
+    sources = {}
+    while (m := r.recv_match()) is not None:
+        sources.setdefault((m.get_srcSystem(), m.get_srcComponent()), set()).add(m.get_type())
+    assert {"HEARTBEAT", "ATTITUDE", "PARAM_VALUE", "MISSION_COUNT"} <= sources[(1, 1)]
+    assert {"HEARTBEAT", "COMMAND_LONG", "PARAM_REQUEST_READ", "MISSION_REQUEST_LIST"} <= sources[(1, 191)]
+
+
+def test_download_denied_during_an_upload_is_retried_and_the_mission_kept(rig, caplog):
+    sim, app, gcs, ls = rig
+    s = app.session
+    sim.mission.set_items(waypoint_items(sim, [(100.0, 0.0), (200.0, 0.0)]))
+    assert ls.run(10.0, until=lambda: s.mission is not None and s.mission_problem is None)
+    digest = s.mission.digest
+    gcs.conn.mav.mission_count_send(1, 1, 3, 0)  # a GCS starts an upload and stalls (the SITL cancels after 8 s)
+    ls.run(0.2)
+    with caplog.at_level(logging.WARNING):
+        s.request_mission()
+        ls.run(1.0)
+        assert "mission download failed: autopilot refused the download (MISSION_ACK type" in caplog.text
+        assert s.mission.digest == digest and s.mission_problem is None  # the verified mission is kept
+        assert ls.run(15.0, until=lambda: not s._download_failed and not s.downloader.busy
+                      and sim.mission.upload is None and s._last_download_s > sim.time_s - 5.0)
+    assert s.mission.digest == digest and s.mission_problem is None

@@ -60,7 +60,7 @@ class PlaceholderGuidance:
     def on_engage(self, state: VesselState) -> None:
         """Continue from where the boat is: the current leg restarts at its position."""
         if self._mission is not None:
-            self.follower._leg_start = (state.north_m, state.east_m)
+            self.follower.restart_leg(state)
 
     def __call__(self, state: VesselState, mission: Mission):
         if mission is not self._mission:

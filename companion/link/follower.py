@@ -45,6 +45,10 @@ class WaypointFollower:
         self.index = 0
         self._leg_start = (state.north_m, state.east_m) if state is not None else None
 
+    def restart_leg(self, state: VesselState) -> None:
+        """Continue the current leg from where the boat is (e.g. after a re-engagement)."""
+        self._leg_start = (state.north_m, state.east_m)
+
     def update(self, state: VesselState) -> FollowerOutput:
         m = self.mission
         if m is None:

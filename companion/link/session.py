@@ -284,8 +284,7 @@ class LinkSession:
                                                      f"{len(parsed.mission.waypoints)} waypoints")
             for listener in self.mission_listeners:
                 listener(parsed)
-        else:
-            self.mission = parsed
+        # same digest: keep the object the layers already hold (a re-download must not restart the mission)
 
     # -- controller task ------------------------------------------------------------------------------
 

@@ -222,3 +222,21 @@ def test_download_denied_during_an_upload_is_retried_and_the_mission_kept(rig, c
         assert ls.run(15.0, until=lambda: not s._download_failed and not s.downloader.busy
                       and sim.mission.upload is None and s._last_download_s > sim.time_s - 5.0)
     assert s.mission.digest == digest and s.mission_problem is None
+
+
+def test_periodic_redownload_keeps_the_mission_and_a_new_one_is_handed_over(rig):
+    sim, app, gcs, ls = rig
+    s = app.session
+    got = []
+    s.mission_listeners.append(got.append)
+    sim.mission.set_items(waypoint_items(sim, [(100.0, 0.0), (200.0, 0.0)]))
+    assert ls.run(10.0, until=lambda: s.mission is not None and len(s.mission.mission.waypoints) == 2)
+    first, handed = s.mission, len(got)
+    assert got[-1] is first
+    t0 = s._last_download_s
+    ls.run(35.0)  # two periodic re-downloads (15 s): same digest, same object, no new hand-over
+    assert s._last_download_s >= t0 + 30.0 - 0.1
+    assert s.mission is first and len(got) == handed
+    sim.mission.set_items(waypoint_items(sim, [(100.0, 0.0), (250.0, 0.0)]))  # same count: found by the poll
+    assert ls.run(20.0, until=lambda: s.mission is not first)
+    assert got[-1] is s.mission and s.mission.mission.waypoints[1].north_m > 249.0

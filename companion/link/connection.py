@@ -139,14 +139,15 @@ class MavlinkLink:
             self.conn = None
 
     def _write(self, buf) -> None:
-        if self.tlog is not None:
-            self.tlog.write(buf)
         if self.conn is None:
-            return
+            return  # nothing goes out, nothing is recorded
         try:
             self.conn.write(buf)
         except (OSError, LinkDown) as exc:
             self._transport_down(f"send failed: {exc}")
+            return
+        if self.tlog is not None:
+            self.tlog.write(buf)
 
     def _transport_down(self, why: str) -> None:
         if self.conn is None:

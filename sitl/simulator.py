@@ -26,7 +26,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from companion.geo import GeoOrigin, wrap_pi
 from sitl.autopilot import Autopilot, ItemReached, Mode, NavItem, NavState, StatusText
 from sitl.boat import Boat, BoatTruth, load_boat_config
-from sitl.config import SitlConfig
+from sitl.config import TELEMETRY_MESSAGES, SitlConfig
 from sitl.mavlink_endpoints import Endpoints, Link
 from sitl.mission_server import MissionItem, MissionServer
 from sitl.params import ParamProtocol, ParamStore
@@ -116,12 +116,13 @@ class Simulator:
         self.emitters: list[Emitter] = []
         self.observers: list[Callable[[Link, object], None]] = []
         self.default_intervals_s: dict[int, float] = {}
+        builders = self._builders()
+        assert set(builders) == set(TELEMETRY_MESSAGES)
         for name, hz in c.rates_hz.items():
-            if not hasattr(mavlink, f"MAVLINK_MSG_ID_{name}") or name not in self._builders():
-                raise ValueError(f"rates_hz: no telemetry message {name!r}")
             if hz > 0:
                 self.default_intervals_s[_msgid(name)] = 1.0 / hz
-        self._builders_by_id = {_msgid(n): fn for n, fn in self._builders().items()}
+        self._builders_by_id = {_msgid(n): fn for n, fn in builders.items()}
+        self._pending_s = 0.0
         self._cache: dict[int, object] = {}
         self._geo_cache: tuple[float, float, float] | None = None
         self._geodetic = LocalGeodetic(self.origin)
@@ -146,8 +147,13 @@ class Simulator:
         self.emitters.append(fn)
 
     def step(self, dt_s: float) -> None:
-        """Advance simulated time by ``dt_s`` (whole autopilot loops), doing all I/O on the way."""
-        n = max(1, int(round(dt_s / self.config.loop_period_s)))
+        """Advance simulated time by ``dt_s`` in whole autopilot loops, doing all I/O on the way
+        (a remainder below one loop is carried to the next call)."""
+        if not dt_s >= 0.0:
+            raise ValueError(f"dt_s must be >= 0, got {dt_s}")
+        total = self._pending_s + dt_s
+        n = int(total / self.config.loop_period_s + 1e-9)
+        self._pending_s = max(total - n * self.config.loop_period_s, 0.0)
         with self._lock:
             for _ in range(n):
                 self._loop()
@@ -275,6 +281,7 @@ class Simulator:
 
     # ------------------------------------------------------------------ handlers
     def _handle(self, link: Link, msg) -> None:
+        """Observers see every message; routing decides whether it is for this autopilot (target 0 or 1/1)."""
         for obs in self.observers:
             obs(link, msg)
         if not self.endpoints.route(link, msg):
@@ -283,12 +290,9 @@ class Simulator:
         t = self.time_s
         ap = self.autopilot
         src = (msg.get_srcSystem(), msg.get_srcComponent())
-        mine = getattr(msg, "target_system", None) == self.config.sysid
         if kind == "HEARTBEAT":
             ap.gcs_heartbeat(t, src[0])
         elif kind in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
-            if not mine:
-                return
             direct, everyone = self.param_protocol.handle(msg)
             for m in direct:
                 link.send(m)
@@ -296,32 +300,30 @@ class Simulator:
                 self.broadcast(m)
         elif kind.startswith("MISSION_") and kind not in ("MISSION_SET_CURRENT", "MISSION_CURRENT",
                                                            "MISSION_ITEM_REACHED"):
-            if not mine:
-                return
             for lk, m in self.mission.handle(t, msg, link, src):
                 lk.send(m)
-        elif kind == "MISSION_SET_CURRENT" and mine:
+        elif kind == "MISSION_SET_CURRENT":
             if ap.set_mission_current(msg.seq):
                 self.broadcast(self._mission_current())
-        elif kind == "COMMAND_LONG" and mine:
+        elif kind == "COMMAND_LONG":
             params = [msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7]
             self._command(link, src, msg.command, params)
-        elif kind == "COMMAND_INT" and mine:
+        elif kind == "COMMAND_INT":
             params = [msg.param1, msg.param2, msg.param3, msg.param4, msg.x, msg.y, msg.z]
             self._command(link, src, msg.command, params)
-        elif kind == "SET_MODE" and mine:
+        elif kind == "SET_MODE":
             ok = bool(msg.base_mode & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) and ap.set_mode(t, msg.custom_mode)
             link.send(self._ack(mavlink.MAVLINK_MSG_ID_SET_MODE, ok, src))
-        elif kind == "RC_CHANNELS_OVERRIDE" and mine:
+        elif kind == "RC_CHANNELS_OVERRIDE":
             ap.rc_override(t, src[0], [getattr(msg, f"chan{i}_raw") for i in range(1, 19)])
         elif kind == "MANUAL_CONTROL":
             ap.manual_control(t, src[0], msg.target, msg.x, msg.y, msg.z, msg.r)
-        elif kind == "SET_POSITION_TARGET_LOCAL_NED" and mine:
+        elif kind == "SET_POSITION_TARGET_LOCAL_NED":
             ap.set_position_target_local_ned(t, msg.coordinate_frame, msg.type_mask, msg.x, msg.y, msg.vx, msg.vy,
                                              msg.yaw, msg.yaw_rate)
-        elif kind == "SET_ATTITUDE_TARGET" and mine:
+        elif kind == "SET_ATTITUDE_TARGET":
             ap.set_attitude_target(t, msg.type_mask, tuple(msg.q), msg.body_yaw_rate, msg.thrust)
-        elif kind == "REQUEST_DATA_STREAM" and mine:
+        elif kind == "REQUEST_DATA_STREAM":
             self._request_data_stream(link, msg)
 
     def _ack(self, command: int, ok: bool | int, src: tuple[int, int]):

@@ -49,6 +49,7 @@ _SYSID_GCS_NAMES = ("SYSID_MYGCS", "MAV_GCS_SYSID")
 _MISSION_RETRY_S = 2.0
 #: a disengage releases the output on this many consecutive ticks (a lost frame must not keep the boat going)
 RELEASE_REPEATS = 3
+_ROVER_TYPES = (10, 11)  # MAV_TYPE_GROUND_ROVER, MAV_TYPE_SURFACE_BOAT (Rover mode numbers apply)
 
 
 @dataclass(frozen=True)
@@ -89,6 +90,7 @@ class LinkSession:
         self._was_armed = False
         self._last_mode = ""
         self.fault: str | None = None
+        self.vehicle_problem: str | None = None
         self.last_sample: StateSample | None = None
         self.commands_sent = 0
         self._releases_due = 0
@@ -123,6 +125,12 @@ class LinkSession:
         self.events.append((now, kind, detail))
         if kind == "connected":
             log.info("autopilot connected: %s", detail)
+            hb = self.link.autopilot_heartbeat
+            if hb is not None and hb.type not in _ROVER_TYPES:
+                self.vehicle_problem = f"autopilot is MAV_TYPE {hb.type}, not a Rover/boat: no command"
+                self.reporter.status(reporting.CRITICAL, self.vehicle_problem)
+            else:
+                self.vehicle_problem = None
             self._start_params(now)
             self._want_download = True
         elif kind == "lost":
@@ -299,7 +307,7 @@ class LinkSession:
         mission_reason = self.mission_problem
         if mission_reason is None and self.downloader.busy and not self.supervisor.engaged:
             mission_reason = "verifying the mission (download in progress)"
-        fault = self.fault or self.output_problem
+        fault = self.fault or self.vehicle_problem or self.output_problem
         inputs = SupervisorInputs(self.link.connected, t.armed, t.mode, sample.reason, mission_reason, fault)
         tr = self.supervisor.update(inputs)
         if tr is not None:

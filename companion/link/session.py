@@ -11,6 +11,7 @@ says the companion is engaged, and releases the output the moment it is not.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from collections.abc import Callable
@@ -205,11 +206,9 @@ class LinkSession:
             self.output_problem = f"RC calibration unusable: {exc}"
             self.reporter.status(reporting.ERROR, self.output_problem)
             return
-        self.telemetry.feedback_mapping = DirectMapping(
-            type(self.mapping.steering)(steer_ch, self.mapping.steering.min_us, self.mapping.steering.max_us,
-                                        self.mapping.steering.trim_us, 0, self.mapping.steering.reversed),
-            type(self.mapping.throttle)(thr_ch, self.mapping.throttle.min_us, self.mapping.throttle.max_us,
-                                        self.mapping.throttle.trim_us, 0, self.mapping.throttle.reversed))
+        # SERVO_OUTPUT_RAW feedback: servo n = RC channel n, same range, no dead zone on outputs
+        self.telemetry.feedback_mapping = DirectMapping(dataclasses.replace(self.mapping.steering, dz_us=0),
+                                                        dataclasses.replace(self.mapping.throttle, dz_us=0))
         if self.cfg.output == "direct":
             if self.link.gcs_mav is None:
                 return  # output_problem already says why

@@ -91,6 +91,9 @@ def test_drives_the_mission_in_manual_and_releases_on_hold(rig):
     assert all(m.chan2_raw == 65535 and m.chan4_raw == 65535 for m in ovr)  # other channels untouched
     assert sim.autopilot.output.throttle > 0.1 and sim.autopilot.mode == Mode.MANUAL
     assert not sim.autopilot.in_failsafe()
+    fb = app.session.sample().state  # actuator feedback from SERVO_OUTPUT_RAW = what the autopilot outputs
+    assert fb.throttle_feedback == pytest.approx(sim.autopilot.output.throttle, abs=0.05)
+    assert fb.rudder_feedback == pytest.approx(sim.autopilot.output.steering, abs=0.1)
     rate = len([t for t, _ in overrides if t > sim.time_s - 10.0]) / 10.0
     assert 9.0 <= rate <= 11.0  # the controller's 10 Hz
     ls.run(60.0, until=lambda: app.source.last.active_index >= 1)

@@ -243,3 +243,31 @@ def test_periodic_redownload_keeps_the_mission_and_a_new_one_is_handed_over(rig)
     sim.mission.set_items(waypoint_items(sim, [(100.0, 0.0), (250.0, 0.0)]))  # same count: found by the poll
     assert ls.run(20.0, until=lambda: s.mission is not first)
     assert got[-1] is s.mission and s.mission.mission.waypoints[1].north_m > 249.0
+
+
+def test_unprotective_failsafe_params_are_reported_loudly(caplog):
+    sim = make_sim({"FS_THR_ENABLE": 0, "RC_OVERRIDE_TIME": -1, "FS_ACTION": 0})
+    app = make_app(sim)
+    gcs = Gcs(sim.ports["gcs"])
+    ls = LockStep(sim, app, gcs)
+    try:
+        with caplog.at_level(logging.CRITICAL):
+            assert ls.run(10.0, until=lambda: app.session.output is not None)
+            ls.run(0.5)
+        # long texts go out as MAVLink 2 STATUSTEXT chunks (same id, chunk_seq 0, 1, ...): reassemble
+        chunks: dict[int, list] = {}
+        for m in gcs.received:
+            if m.get_type() == "STATUSTEXT" and m.get_srcComponent() == 191:
+                chunks.setdefault(m.id or -len(chunks) - 1, []).append(m)
+        texts = ["".join(c.text for c in sorted(v, key=lambda c: c.chunk_seq)) for v in chunks.values()]
+        texts = [t for t in texts if "FAILSAFE RISK" in t]
+        assert any("FS_THR_ENABLE=0: no throttle failsafe" in t for t in texts)
+        assert any("RC_OVERRIDE_TIME=-1: overrides never expire" in t for t in texts)
+        assert any("FS_ACTION=0" in t for t in texts)
+        crit = [r for r in caplog.records if r.levelno == logging.CRITICAL and "FAILSAFE RISK" in r.message]
+        assert len(crit) >= 4
+        assert all(m.severity == 2 for m in gcs.received if m.get_type() == "STATUSTEXT" and "FAILSAFE" in m.text)
+    finally:
+        app.shutdown()
+        gcs.close()
+        sim.stop()

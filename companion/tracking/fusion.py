@@ -1,0 +1,79 @@
+"""AIS <-> radar track fusion (not in Paper D; the choices are in docs/tracking.md).
+
+* An AIS target is the latest report per MMSI, extrapolated with constant
+  velocity; its covariance is the assumed AIS accuracy grown by the NCV
+  process noise over the report's age.
+* Association: gating on position AND velocity difference between fresh AIS
+  targets and confirmed radar tracks at a common time; optimal one-to-one
+  assignment (Hungarian, scipy). Existing pairs are kept while they stay
+  within 1.5x the gates (hysteresis), so identities do not flicker.
+* A fused vessel's state is the information-weighted combination of the two
+  independent estimates; its MMSI is the identity. A radar track keeps the
+  MMSI (and its id) when the AIS goes stale or is switched off.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from companion.tracking.config import FusionConfig
+from companion.tracking.measurements import AisReport
+from companion.tracking.ncv_kf import process_noise, transition
+
+#: Hysteresis factor on the gates for pairs that are already associated.
+KEEP_FACTOR = 1.5
+
+
+@dataclass
+class AisTarget:
+    """Latest AIS knowledge of one MMSI (mutable, internal)."""
+
+    mmsi: int
+    report: AisReport
+    first_s: float
+    vessel_id: int | None = None
+    radar_key: int | None = None
+
+    def state(self, time_s: float, cfg: FusionConfig, q_mps2: float) -> tuple[np.ndarray, np.ndarray]:
+        """[p_N, v_N, p_E, v_E] and covariance at ``time_s`` (constant velocity)."""
+        r = self.report
+        vel = r.velocity_ne
+        v_std = cfg.ais_velocity_std_mps
+        if vel is None:  # no SOG/COG: position only, velocity unknown
+            vel, v_std = (0.0, 0.0), 10.0
+        x0 = np.array([r.north_m, vel[0], r.east_m, vel[1]])
+        p0 = np.diag([cfg.ais_position_std_m**2, v_std**2] * 2)
+        dt = time_s - r.time_s
+        f = transition(dt)
+        return f @ x0, f @ p0 @ f.T + process_noise(abs(dt), q_mps2)
+
+
+def association_cost(x_radar: np.ndarray, x_ais: np.ndarray, cfg: FusionConfig, factor: float = 1.0,
+                     ais_has_velocity: bool = True) -> float:
+    """Normalised distance (<= 2 inside both gates), or inf outside a gate."""
+    dp = float(np.hypot(x_radar[0] - x_ais[0], x_radar[2] - x_ais[2]))
+    dv = float(np.hypot(x_radar[1] - x_ais[1], x_radar[3] - x_ais[3])) if ais_has_velocity else 0.0
+    gp, gv = cfg.gate_position_m * factor, cfg.gate_velocity_mps * factor
+    if dp > gp or dv > gv:
+        return float("inf")
+    return dp / gp + dv / gv
+
+
+def assign(cost: np.ndarray) -> list[tuple[int, int]]:
+    """Optimal one-to-one pairs (row, col) with finite cost."""
+    if cost.size == 0:
+        return []
+    big = 1e9
+    finite = np.where(np.isfinite(cost), cost, big)
+    rows, cols = linear_sum_assignment(finite)
+    return [(int(r), int(c)) for r, c in zip(rows, cols, strict=True) if finite[r, c] < big]
+
+
+def fuse(x_a: np.ndarray, p_a: np.ndarray, x_b: np.ndarray, p_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Information-weighted combination of two independent estimates."""
+    ia, ib = np.linalg.inv(p_a), np.linalg.inv(p_b)
+    p = np.linalg.inv(ia + ib)
+    return p @ (ia @ x_a + ib @ x_b), 0.5 * (p + p.T)

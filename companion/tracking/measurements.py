@@ -61,6 +61,7 @@ class AisReport:
     lat_deg: float | None = None
     lon_deg: float | None = None
     nav_status: int | None = None
+    rx_time_s: float | None = None
 
     @property
     def velocity_ne(self) -> tuple[float, float] | None:

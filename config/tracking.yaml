@@ -16,8 +16,8 @@ tracking:
     init_speed_std_mps: 5.0           # per axis: 15 m/s at 3 sigma
     max_speed_mps: 20.0
     max_position_std_m: 150.0
-    duplicate_distance_m: 15.0
-    duplicate_speed_mps: 1.5
+    duplicate_distance_m: 30.0
+    duplicate_speed_mps: 2.0
   retrodiction:
     enabled: true                   # Paper D: COLAV gets the retrodicted state
     window_scans: 5                 # N_s (Paper D Table 2)
@@ -25,6 +25,6 @@ tracking:
     ais_position_std_m: 10.0
     ais_velocity_std_mps: 0.5
     gate_position_m: 60.0
-    gate_velocity_mps: 2.5
+    gate_velocity_mps: 3.0
     ais_timeout_s: 90.0
     ais_fresh_s: 35.0

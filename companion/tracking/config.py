@@ -39,8 +39,8 @@ class ManagerConfig:
     init_speed_std_mps: float = param(5.0, min=0.1, max=50.0, doc="velocity std per axis of a one-plot track")
     max_speed_mps: float = param(20.0, min=0.5, max=100.0, doc="a tentative track faster than this is dropped")
     max_position_std_m: float = param(150.0, min=1.0, doc="delete a track whose position std grows beyond this")
-    duplicate_distance_m: float = param(15.0, min=0.0, doc="two confirmed tracks closer than this ...")
-    duplicate_speed_mps: float = param(1.5, min=0.0, doc="... and with velocities closer than this are merged")
+    duplicate_distance_m: float = param(30.0, min=0.0, doc="two confirmed tracks closer than this ...")
+    duplicate_speed_mps: float = param(2.0, min=0.0, doc="... and with velocities closer than this are merged")
 
 
 @dataclass(frozen=True)
@@ -58,7 +58,7 @@ class FusionConfig:
     ais_position_std_m: float = param(10.0, min=0.1, doc="assumed AIS position std (m)")
     ais_velocity_std_mps: float = param(0.5, min=0.01, doc="assumed AIS SOG/COG velocity std (m/s)")
     gate_position_m: float = param(60.0, min=1.0, doc="max AIS-radar position difference to associate (m)")
-    gate_velocity_mps: float = param(2.5, min=0.1, doc="max AIS-radar velocity difference to associate (m/s)")
+    gate_velocity_mps: float = param(3.0, min=0.1, doc="max AIS-radar velocity difference to associate (m/s)")
     ais_timeout_s: float = param(90.0, min=1.0, doc="an AIS target older than this is dropped (3x class B interval)")
     ais_fresh_s: float = param(35.0, min=0.5, doc="an AIS report younger than this takes part in fusion")
 

@@ -6,7 +6,7 @@
 * Association: gating on position AND velocity difference between fresh AIS
   targets and confirmed radar tracks at a common time; optimal one-to-one
   assignment (Hungarian, scipy). Existing pairs are kept while they stay
-  within 1.5x the gates (hysteresis), so identities do not flicker.
+  within 2x the gates (hysteresis), so identities do not flicker.
 * A fused vessel's state is the information-weighted combination of the two
   independent estimates; its MMSI is the identity. A radar track keeps the
   MMSI (and its id) when the AIS goes stale or is switched off.
@@ -24,7 +24,7 @@ from companion.tracking.measurements import AisReport
 from companion.tracking.ncv_kf import process_noise, transition
 
 #: Hysteresis factor on the gates for pairs that are already associated.
-KEEP_FACTOR = 1.5
+KEEP_FACTOR = 2.0
 
 
 @dataclass

@@ -7,7 +7,9 @@ Per scan, for every track:
   2. predict the filter to the mean time of the validated plots (or to the
      scan time if none) and do the PDAF update (pdaf.py);
   3. keep the posterior in a window of the last N_s scans for retrodiction.
-Plots inside no track's gate start new tentative tracks (one-plot start,
+Tentative tracks are updated after the confirmed ones and may only use plots
+outside every confirmed track's gate. Plots inside no track's gate (and outside the wider P = 0.9999 gate of every
+confirmed track) start new tentative tracks (one-plot start,
 zero velocity with a wide velocity prior). A tentative track with M gated
 scans within its first N is confirmed and gets the next public id; one that
 can no longer reach M is dropped. A confirmed track is deleted after
@@ -26,12 +28,14 @@ import numpy as np
 
 from companion.tracking.config import TrackingConfig
 from companion.tracking.measurements import RadarScan
-from companion.tracking.ncv_kf import H, NcvFilter
+from companion.tracking.ncv_kf import H, NcvFilter, process_noise, transition
 from companion.tracking.pdaf import gate_threshold, pdaf_update
 from companion.tracking.retrodiction import retrodict
 
 TENTATIVE = "tentative"
 CONFIRMED = "confirmed"
+#: Plots inside this (wider) chi^2 gate of a confirmed track never start a new track.
+INIT_EXCLUSION_PROBABILITY = 0.9999
 
 
 @dataclass
@@ -91,8 +95,11 @@ class TrackManager:
         gamma = gate_threshold(pd_cfg.gate_probability)
         plots, times = scan.plots_ne, scan.plot_times_s
         used = np.zeros(len(plots), dtype=bool)
+        gamma_init = gate_threshold(INIT_EXCLUSION_PROBABILITY)
         confirmed = deleted = 0
-        for track in list(self.tracks.values()):
+        claimed = np.zeros(len(plots), dtype=bool)  # inside a confirmed track's gate
+        ordered = sorted(self.tracks.values(), key=lambda t: t.status != CONFIRMED)
+        for track in ordered:
             kf = track.filter
             t_ref = max(scan.time_s, kf.time_s)
             x_ref, p_ref = kf.predicted(t_ref)
@@ -102,7 +109,13 @@ class TrackManager:
                 pred = np.array([x_ref[0], x_ref[2]]) + dt * np.array([x_ref[1], x_ref[3]])
                 nu = plots - pred
                 d2 = np.einsum("ij,jk,ik->i", nu, np.linalg.inv(s), nu)
-                in_gate = np.flatnonzero(d2 <= gamma)
+                inside = d2 <= gamma
+                if track.status == CONFIRMED:  # no new track from plots near a confirmed one
+                    used |= d2 <= gamma_init
+                    claimed |= inside
+                else:  # tentative tracks may not take plots of confirmed tracks (no seduced duplicates)
+                    inside &= ~claimed
+                in_gate = np.flatnonzero(inside)
             else:
                 in_gate = np.zeros(0, dtype=int)
             t_update = max(float(times[in_gate].mean()), kf.time_s) if in_gate.size else t_ref
@@ -192,5 +205,6 @@ class TrackManager:
             x, p, t0 = track.filter.x, track.filter.P, track.filter.time_s
         if time_s == t0:
             return x.copy(), p.copy()
-        tmp = NcvFilter(t0, x, p, self.config.ncv.process_noise_std_mps2, self.config.ncv.measurement_noise_std_m)
-        return tmp.predicted(time_s)
+        dt = time_s - t0
+        f = transition(dt)
+        return f @ x, f @ p @ f.T + process_noise(abs(dt), self.config.ncv.process_noise_std_mps2)

@@ -3,13 +3,12 @@
 State x = [p_N, v_N, p_E, v_E] (the paper's order), position measurements
 z = H x + w with w ~ N(0, r^2 I). The filter is filterpy's ``KalmanFilter``;
 F(T) and Q(T) are built for the actual time step T between updates (Q is
-filterpy's discrete white-noise acceleration, which is eq. 4 exactly).
+eq. 4, the discrete white-noise acceleration model).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from filterpy.common import Q_discrete_white_noise
 from filterpy.kalman import KalmanFilter
 
 #: H extracts [p_N, p_E] from [p_N, v_N, p_E, v_E] (eq. 2).
@@ -25,8 +24,15 @@ def transition(dt_s: float) -> np.ndarray:
 
 
 def process_noise(dt_s: float, q_mps2: float) -> np.ndarray:
-    """Q(T) of eq. 4: q^2 [[T^4/4, T^3/2], [T^3/2, T^2]] per axis."""
-    return Q_discrete_white_noise(dim=2, dt=dt_s, var=q_mps2**2, block_size=2, order_by_dim=True)
+    """Q(T) of eq. 4: q^2 [[T^4/4, T^3/2], [T^3/2, T^2]] per axis.
+
+    Written out rather than filterpy's Q_discrete_white_noise (which gives the
+    same matrix, see the tests) because that builds it with scipy block_diag,
+    10x slower, and this runs twice per track and scan."""
+    t2 = dt_s * dt_s
+    a, b, c = 0.25 * t2 * t2, 0.5 * t2 * dt_s, t2
+    q2 = q_mps2 * q_mps2
+    return q2 * np.array([[a, b, 0.0, 0.0], [b, c, 0.0, 0.0], [0.0, 0.0, a, b], [0.0, 0.0, b, c]])
 
 
 class NcvFilter:

@@ -14,6 +14,7 @@ vessel was associated with AIS (and kept when its AIS goes silent).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -157,9 +158,12 @@ class Tracker:
                 continue
             key = remembered.get(ais.mmsi)
             if key is not None:
-                if time_s - ais.report.time_s > cfg.ais_fresh_s:
-                    continue  # AIS silent: the radar track carries this vessel (id and MMSI)
-                # fresh AIS that no longer matches the radar track: the MMSI goes with the AIS
+                xa = ais.state(time_s, cfg, q)[0]
+                xr = self.manager.output_state(self.manager.tracks[key], time_s, retro)[0]
+                if (time_s - ais.report.time_s > cfg.ais_fresh_s
+                        or math.hypot(xa[0] - xr[0], xa[2] - xr[2]) < 2.0 * cfg.gate_position_m):
+                    continue  # the radar track carries this vessel (its id and MMSI)
+                # fresh AIS far from the radar track that had its MMSI: the MMSI goes with the AIS
                 del self._radar_mmsi[key]
                 if ais.vessel_id == self._radar_vessel_id.get(key):
                     ais.vessel_id = None

@@ -15,6 +15,9 @@ def test_matrices_are_paper_d_eqs_3_and_4():
     # q^2 [T^4/4, T^3/2; T^3/2, T^2] = 0.25 * [8.2944, 6.912; 6.912, 5.76]
     assert q[0, 0] == pytest.approx(2.0736) and q[0, 1] == pytest.approx(1.728) and q[1, 1] == pytest.approx(1.44)
     assert q[2, 2] == pytest.approx(2.0736) and q[0, 2] == 0.0
+    from filterpy.common import Q_discrete_white_noise
+
+    assert q == pytest.approx(Q_discrete_white_noise(dim=2, dt=2.4, var=0.25, block_size=2, order_by_dim=True))
 
 
 def test_one_predict_update_step_by_hand():

@@ -1,0 +1,67 @@
+"""Tracker update time: 20 simultaneous targets in clutter, per radar scan
+(DESIGN.md budget < 5 ms for 20 targets; scan period 2.4 s), and the
+tracking campaign figures (companion.tracking.campaign)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from companion.bench import BenchResult, summarize
+from companion.sensors.radar import Pose, PoseHistory, compensate
+from companion.tracking.campaign import format_report, run_campaign
+from companion.tracking.tracker import Tracker
+from sitl.radar_emitter import OwnPose, RadarEmitter, RadarEmitterConfig
+from sitl.traffic import Traffic, VesselSpec
+
+
+def _twenty_targets() -> list[VesselSpec]:
+    rng = np.random.default_rng(7)
+    specs = []
+    for i in range(20):
+        a = 2 * math.pi * i / 20
+        r = rng.uniform(400.0, 1300.0)
+        specs.append(VesselSpec(name=f"t{i}", ais_class="none", north_m=r * math.cos(a), east_m=r * math.sin(a),
+                                course_deg=float(rng.uniform(0, 360)), speed_mps=float(rng.uniform(2, 8))))
+    return specs
+
+
+def update_times(scans: int, radar: RadarEmitterConfig | None = None) -> tuple[np.ndarray, float, float]:
+    """Seconds per Tracker.update_radar + tracks() call, confirmed tracks and plots per scan (means)."""
+    import time
+
+    radar = radar or RadarEmitterConfig()
+    traffic = Traffic(_twenty_targets())
+    emitter = RadarEmitter(radar, seed=3)
+    tracker = Tracker()
+    poses = PoseHistory()
+    poses.add(Pose(0.0, 0.0, 0.0, 0.0))
+    period = radar.scan_period_s
+    out, n_conf, n_plots = [], [], []
+    for k in range(scans):
+        t0, t1 = k * period, (k + 1) * period
+        plots = emitter.scan(t0, OwnPose(t0, 0.0, 0.0, 0.0), traffic.advance_to(t0))
+        poses.add(Pose(t1, 0.0, 0.0, 0.0))
+        scan = compensate(plots, poses, t1)
+        start = time.perf_counter()
+        tracker.update_radar(scan)
+        tracks = tracker.tracks(t1)
+        out.append(time.perf_counter() - start)
+        if k >= 10:
+            n_conf.append(len(tracks))
+            n_plots.append(len(plots))
+    return np.array(out[10:]), float(np.mean(n_conf)), float(np.mean(n_plots))
+
+
+def run(quick: bool) -> BenchResult:
+    radar = RadarEmitterConfig()
+    seconds, confirmed, plots = update_times(40 if quick else 200, radar)
+    row = {"case": "20 targets + clutter, update_radar + tracks()", **summarize(seconds, radar.scan_period_s),
+           "confirmed tracks": confirmed, "plots/scan": plots}
+    result = BenchResult("tracker", "Tracker: PDAF bank update per radar scan (20 targets, clutter)", rows=[row])
+    result.notes.append(f"Clutter density {radar.clutter_density_per_m2:.1e} /m^2 within {radar.max_range_m:.0f} m, "
+                        f"P_D {radar.detection_probability}, r = {radar.position_std_m} m; budget < 5 ms (DESIGN.md).")
+    summaries, false = run_campaign(seeds=2 if quick else 10, false_track_hours=0.1 if quick else 1.0)
+    result.notes += ["", "## Tracking campaign (companion.tracking.campaign)", "", format_report(summaries, false)]
+    return result

@@ -1,0 +1,80 @@
+"""Edge readers (sockets, serial ports) for the sensor inputs. They only move
+bytes and stamp receive times with the injected clock; decoding is pure
+(companion.sensors.ais, companion.sensors.radar)."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import select
+import socket
+import termios
+import time
+
+
+class UdpLineReader:
+    """NMEA lines (AIVDM, TTM) from UDP datagrams; ``poll`` returns [(rx_time_s, line)]."""
+
+    def __init__(self, port: int, host: str = "0.0.0.0", clock=None):
+        self.clock = clock or time.monotonic
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind((host, port))
+        self.sock.setblocking(False)
+
+    def _datagrams(self, timeout_s: float) -> list[tuple[float, bytes]]:
+        out = []
+        ready, _, _ = select.select([self.sock], [], [], timeout_s)
+        while ready:
+            try:
+                data = self.sock.recv(65535)
+            except BlockingIOError:
+                break
+            out.append((self.clock(), data))
+        return out
+
+    def poll(self, timeout_s: float = 0.0) -> list[tuple[float, str]]:
+        return [(t, line) for t, data in self._datagrams(timeout_s)
+                for line in data.decode(errors="replace").splitlines() if line.strip()]
+
+    def close(self) -> None:
+        self.sock.close()
+
+
+class UdpDatagramReader(UdpLineReader):
+    """Whole datagrams (the radar plot JSON format); ``poll`` returns [(rx_time_s, bytes)]."""
+
+    def poll(self, timeout_s: float = 0.0) -> list[tuple[float, bytes]]:  # type: ignore[override]
+        return self._datagrams(timeout_s)
+
+
+_BAUD = {4800: termios.B4800, 9600: termios.B9600, 19200: termios.B19200, 38400: termios.B38400,
+         57600: termios.B57600, 115200: termios.B115200}
+
+
+class SerialLineReader:
+    """NMEA lines from a serial port (AIS receivers: 38400 baud), raw 8N1 via termios."""
+
+    def __init__(self, device: str, baud: int = 38400, clock=None):
+        if baud not in _BAUD:
+            raise ValueError(f"unsupported baud rate {baud}; use one of {sorted(_BAUD)}")
+        self.clock = clock or time.monotonic
+        self.fd = os.open(device, os.O_RDONLY | os.O_NOCTTY | os.O_NONBLOCK)
+        if os.isatty(self.fd):
+            attrs = termios.tcgetattr(self.fd)
+            attrs[0] = attrs[1] = attrs[3] = 0  # raw: no input/output/local processing
+            attrs[2] = termios.CS8 | termios.CREAD | termios.CLOCAL
+            attrs[4] = attrs[5] = _BAUD[baud]
+            termios.tcsetattr(self.fd, termios.TCSANOW, attrs)
+        self._buf = b""
+
+    def poll(self, timeout_s: float = 0.0) -> list[tuple[float, str]]:
+        ready, _, _ = select.select([self.fd], [], [], timeout_s)
+        if ready:
+            with contextlib.suppress(BlockingIOError):
+                self._buf += os.read(self.fd, 4096)
+        now = self.clock()
+        *lines, self._buf = self._buf.split(b"\n")
+        return [(now, line.decode(errors="replace").strip()) for line in lines if line.strip()]
+
+    def close(self) -> None:
+        os.close(self.fd)

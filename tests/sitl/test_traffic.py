@@ -1,0 +1,108 @@
+"""SITL traffic, AIS and radar emitters, and the track publisher."""
+
+import math
+
+import numpy as np
+import pytest
+
+from companion.config import ConfigError
+from companion.geo import GeoOrigin
+from companion.sensors.ais import AisNmeaDecoder
+from companion.state import Track
+from companion.tracking.publish import PSEUDO_MMSI_BASE, TrackPublisher
+from sitl.ais_emitter import AisEmitter, AisEmitterConfig, mavlink_emitter, report_interval_s
+from sitl.radar_emitter import OwnPose, RadarEmitter, RadarEmitterConfig
+from sitl.traffic import Traffic, load_vessels
+
+ORIGIN = GeoOrigin(63.44, 10.40)
+SCENARIO = [
+    {"name": "ferry", "mmsi": 257000001, "ais_class": "A", "north_m": 0, "east_m": 0, "course_deg": 0,
+     "speed_mps": 5, "manoeuvres": [{"time_s": 20, "course_deg": 90}, {"time_s": 40, "speed_mps": 2}]},
+    {"name": "rib", "ais_class": "none", "north_m": 0, "east_m": 0, "speed_mps": 8,
+     "route": [[0, 400], [400, 400]]},
+]
+
+
+def test_constant_velocity_manoeuvres_and_route():
+    traffic = Traffic(load_vessels(SCENARIO))
+    ferry, rib = traffic.advance_to(20.0)
+    assert ferry.north_m == pytest.approx(100.0, abs=1e-6) and ferry.east_m == pytest.approx(0.0, abs=1e-9)
+    ferry, rib = traffic.advance_to(35.0)
+    assert math.degrees(ferry.course_rad) == pytest.approx(90.0)  # 10 deg/s turn done in 9 s
+    ferry, rib = traffic.advance_to(60.0)
+    assert ferry.speed_mps == pytest.approx(2.0)  # 0.5 m/s^2 from 5 to 2 m/s in 6 s
+    ferry, rib = traffic.advance_to(99.0)
+    assert 300.0 < rib.north_m < 400.0 and rib.east_m == pytest.approx(400.0, abs=25.0)  # second leg, north
+    assert abs(math.degrees(rib.course_rad)) < 15.0
+    with pytest.raises(ConfigError, match="traffic\\[0\\].speed_mps"):
+        load_vessels([{"name": "x", "ais_class": "none", "speed_mps": -1}])
+    with pytest.raises(ConfigError, match="mmsi"):
+        load_vessels([{"name": "x", "ais_class": "A"}])
+
+
+def test_ais_report_intervals_and_emitter_through_the_decoder():
+    assert report_interval_s("A", 5.0, False) == 10.0 and report_interval_s("A", 5.0, True) == pytest.approx(10 / 3)
+    assert report_interval_s("A", 10.0, False) == 6.0 and report_interval_s("A", 13.0, False) == 2.0
+    assert report_interval_s("B", 5.0, False) == 30.0 and report_interval_s("B", 0.5, False) == 180.0
+    traffic = Traffic(load_vessels(SCENARIO[:1]))
+    emitter = AisEmitter(ORIGIN, AisEmitterConfig(drop_probability=0.0), seed=1)
+    decoder = AisNmeaDecoder(ORIGIN)
+    reports = []
+    for t in np.arange(0.0, 15.0, 0.1):
+        truths = traffic.advance_to(float(t))
+        for tx in emitter.step(float(t), truths):
+            assert 0.1 <= tx.rx_time_s - tx.tx_time_s <= 0.8
+            for line in tx.nmea:
+                reports += decoder.feed(line, tx.rx_time_s)
+    assert len(reports) == 2  # at ~0 s and ~10 s
+    assert reports[1].north_m == pytest.approx(traffic.vessels[0].truth.north_m - 5.0 * (15.0 - reports[1].time_s),
+                                               abs=6.0)
+    assert reports[1].length_m == 10.0 and decoder.stats["static"] == 1
+
+
+def test_mavlink_emitter_builds_ais_vessel_messages():
+    traffic = Traffic(load_vessels(SCENARIO))
+    fn = mavlink_emitter(traffic, AisEmitter(ORIGIN, AisEmitterConfig(drop_probability=0.0), seed=2))
+    msgs = [m for t in np.arange(0.0, 12.0, 0.5) for m in fn(float(t), None)]
+    assert [m.get_type() for m in msgs] == ["AIS_VESSEL", "AIS_VESSEL"]
+    assert msgs[0].MMSI == 257000001 and msgs[0].velocity == 500
+
+
+def test_radar_emitter_detection_probability_and_clutter_rate():
+    cfg = RadarEmitterConfig(detection_probability=0.8, clutter_density_per_m2=2e-6)
+    emitter = RadarEmitter(cfg, seed=5)
+    traffic = Traffic(load_vessels([{"name": "t", "ais_class": "none", "north_m": 500, "east_m": 0,
+                                     "speed_mps": 0}]))
+    hits, clutter = 0, 0
+    n = 300
+    for k in range(n):
+        plots = emitter.scan(k * 2.4, OwnPose(k * 2.4, 0.0, 0.0, 0.0), traffic.truths)
+        near = [p for p in plots if abs(p.range_m - 500) < 30 and abs(p.bearing_rad) < 0.06]
+        hits += len(near) >= 1
+        clutter += len(plots) - len(near)
+    assert hits / n == pytest.approx(0.8, abs=0.06)
+    expected = 2e-6 * math.pi * (1500**2 - 20**2)
+    assert clutter / n == pytest.approx(expected, rel=0.1)
+
+
+def test_publisher_rate_limits_and_fills_fields():
+    pub = TrackPublisher(ORIGIN)
+    tracks = [Track(1, 0.0, 100.0, 0.0, 0.0, 5.0, source="radar"),
+              Track(2, 0.0, 0.0, 100.0, 5.0, 0.0, mmsi=257000001, source="fused"),
+              Track(3, 0.0, 0.0, 0.0, 0.0, 0.0, status="tentative")]
+    first = pub.due(tracks, 0.0)
+    assert [n for n, _ in first] == ["AIS_VESSEL", "ADSB_VEHICLE"] * 2
+    ais = dict(first[0][1])
+    assert ais["MMSI"] == PSEUDO_MMSI_BASE + 1 and ais["COG"] == 9000 and ais["velocity"] == 500
+    assert first[2][1]["MMSI"] == 257000001 and first[3][1]["ICAO_address"] == 257000001
+    assert pub.due(tracks, 1.0) == []  # within the 2 s period
+    assert len(pub.due(tracks, 2.0)) == 4
+    from pymavlink.dialects.v20 import common as mavlink
+
+    from companion.tracking.publish import encode
+
+    mav = mavlink.MAVLink(None)
+    for name, fields in first:
+        msg = encode(mav, name, fields)
+        assert msg.get_type() == name
+        assert len(msg.pack(mav)) > 20

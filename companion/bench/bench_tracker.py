@@ -27,8 +27,10 @@ def _twenty_targets() -> list[VesselSpec]:
     return specs
 
 
-def update_times(scans: int, radar: RadarEmitterConfig | None = None) -> tuple[np.ndarray, float, float]:
-    """Seconds per Tracker.update_radar + tracks() call, confirmed tracks and plots per scan (means)."""
+def update_times(scans: int, radar: RadarEmitterConfig | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """Wall and CPU (process) seconds per Tracker.update_radar + tracks() call, and the
+    mean numbers of confirmed tracks and plots per scan."""
     import time
 
     radar = radar or RadarEmitterConfig()
@@ -38,28 +40,32 @@ def update_times(scans: int, radar: RadarEmitterConfig | None = None) -> tuple[n
     poses = PoseHistory()
     poses.add(Pose(0.0, 0.0, 0.0, 0.0))
     period = radar.scan_period_s
-    out, n_conf, n_plots = [], [], []
+    out, cpu, n_conf, n_plots = [], [], [], []
     for k in range(scans):
         t0, t1 = k * period, (k + 1) * period
         plots = emitter.scan(t0, OwnPose(t0, 0.0, 0.0, 0.0), traffic.advance_to(t0))
         poses.add(Pose(t1, 0.0, 0.0, 0.0))
         scan = compensate(plots, poses, t1)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         tracker.update_radar(scan)
         tracks = tracker.tracks(t1)
         out.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
         if k >= 10:
             n_conf.append(len(tracks))
             n_plots.append(len(plots))
-    return np.array(out[10:]), float(np.mean(n_conf)), float(np.mean(n_plots))
+    return np.array(out[10:]), np.array(cpu[10:]), float(np.mean(n_conf)), float(np.mean(n_plots))
 
 
 def run(quick: bool) -> BenchResult:
     radar = RadarEmitterConfig()
-    seconds, confirmed, plots = update_times(40 if quick else 200, radar)
-    row = {"case": "20 targets + clutter, update_radar + tracks()", **summarize(seconds, radar.scan_period_s),
-           "confirmed tracks": confirmed, "plots/scan": plots}
-    result = BenchResult("tracker", "Tracker: PDAF bank update per radar scan (20 targets, clutter)", rows=[row])
+    seconds, cpu, confirmed, plots = update_times(40 if quick else 200, radar)
+    rows = [{"case": f"20 targets + clutter, {kind}", **summarize(t, radar.scan_period_s),
+             "confirmed tracks": confirmed, "plots/scan": plots}
+            for kind, t in (("wall clock", seconds), ("process CPU time", cpu))]
+    result = BenchResult("tracker", "Tracker: PDAF bank update per radar scan (20 targets, clutter)", rows=rows)
+    result.notes.append("One call = Tracker.update_radar(scan) + Tracker.tracks(t) with retrodiction. CPU time "
+                        "is shown next to wall time because the shared 2-core machine is usually loaded.")
     result.notes.append(f"Clutter density {radar.clutter_density_per_m2:.1e} /m^2 within {radar.max_range_m:.0f} m, "
                         f"P_D {radar.detection_probability}, r = {radar.position_std_m} m; budget < 5 ms (DESIGN.md).")
     summaries, false = run_campaign(seeds=2 if quick else 10, false_track_hours=0.1 if quick else 1.0)

@@ -51,12 +51,14 @@ class RadarTrack:
     hits: int = 1
     misses: int = 0
     last_hit_s: float = 0.0
-    window: deque = field(default_factory=deque)  # (t, x, P) posteriors, newest last
+    window: deque = field(default_factory=deque)  # [t, x, P, P^-1 or None] posteriors, newest last
+    retrodicted: object = None  # cached Retrodicted of the current window
 
     def remember(self, maxlen: int) -> None:
-        self.window.append((self.filter.time_s, self.filter.x.copy(), self.filter.P.copy()))
+        self.window.append([self.filter.time_s, self.filter.x.copy(), self.filter.P.copy(), None])
         while len(self.window) > maxlen:
             self.window.popleft()
+        self.retrodicted = None
 
 
 @dataclass(frozen=True)
@@ -97,34 +99,34 @@ class TrackManager:
         used = np.zeros(len(plots), dtype=bool)
         gamma_init = gate_threshold(INIT_EXCLUSION_PROBABILITY)
         confirmed = deleted = 0
-        claimed = np.zeros(len(plots), dtype=bool)  # inside a confirmed track's gate
         ordered = sorted(self.tracks.values(), key=lambda t: t.status != CONFIRMED)
-        for track in ordered:
+        t_refs, d2_all = self._gate_all(ordered, scan)
+        is_confirmed = np.array([t.status == CONFIRMED for t in ordered], dtype=bool)
+        if len(plots) and is_confirmed.any():
+            near = d2_all[is_confirmed]
+            claimed = (near <= gamma).any(axis=0)  # inside a confirmed track's gate
+            used |= (near <= gamma_init).any(axis=0)  # no new track from plots near a confirmed one
+        else:
+            claimed = np.zeros(len(plots), dtype=bool)
+        for row, track in enumerate(ordered):
             kf = track.filter
-            t_ref = max(scan.time_s, kf.time_s)
-            x_ref, p_ref = kf.predicted(t_ref)
-            s = H @ p_ref @ H.T + kf.R
+            t_ref = float(t_refs[row])
             if len(plots):
-                dt = (times - t_ref)[:, None]
-                pred = np.array([x_ref[0], x_ref[2]]) + dt * np.array([x_ref[1], x_ref[3]])
-                nu = plots - pred
-                d2 = np.einsum("ij,jk,ik->i", nu, np.linalg.inv(s), nu)
-                inside = d2 <= gamma
-                if track.status == CONFIRMED:  # no new track from plots near a confirmed one
-                    used |= d2 <= gamma_init
-                    claimed |= inside
-                else:  # tentative tracks may not take plots of confirmed tracks (no seduced duplicates)
+                inside = d2_all[row] <= gamma
+                if not is_confirmed[row]:  # tentative tracks may not take confirmed tracks' plots
                     inside &= ~claimed
                 in_gate = np.flatnonzero(inside)
             else:
                 in_gate = np.zeros(0, dtype=int)
             t_update = max(float(times[in_gate].mean()), kf.time_s) if in_gate.size else t_ref
             kf.predict_to(t_update)
-            result = pdaf_update(kf.x, kf.P, H, kf.R, plots[in_gate], pd_cfg.detection_probability,
-                                 pd_cfg.gate_probability, pd_cfg.clutter_density_per_m2)
-            kf.set_posterior(result.x, result.p)
-            hit = result.validated.size > 0
-            used[in_gate[result.validated]] = True
+            hit = False
+            if in_gate.size:
+                result = pdaf_update(kf.x, kf.P, H, kf.R, plots[in_gate], pd_cfg.detection_probability,
+                                     pd_cfg.gate_probability, pd_cfg.clutter_density_per_m2)
+                kf.set_posterior(result.x, result.p)
+                hit = result.validated.size > 0
+                used[in_gate[result.validated]] = True
             track.scans += 1
             if hit:
                 track.hits += 1
@@ -142,6 +144,31 @@ class TrackManager:
             self._start(float(times[i]), plots[i])
             new += 1
         return ScanStats(len(plots), int(used.sum()), new, confirmed, deleted)
+
+    def _gate_all(self, tracks: list[RadarTrack], scan: RadarScan) -> tuple[np.ndarray, np.ndarray]:
+        """Squared Mahalanobis distances (tracks x plots) of every plot to every track
+        predicted (eqs. 1, 3, 4) to the plot's own time, in one array operation."""
+        n_t, n_p = len(tracks), len(scan.plots_ne)
+        if n_t == 0:
+            return np.zeros(0), np.zeros((0, n_p))
+        x = np.array([t.filter.x for t in tracks])
+        p = np.array([t.filter.P for t in tracks])
+        t_ref = np.maximum(scan.time_s, np.array([t.filter.time_s for t in tracks]))
+        if n_p == 0:
+            return t_ref, np.zeros((n_t, 0))
+        dt = t_ref - np.array([t.filter.time_s for t in tracks])
+        q2 = self.config.ncv.process_noise_std_mps2**2
+        r2 = self.config.ncv.measurement_noise_std_m**2
+        s = np.empty((n_t, 2, 2))
+        q_pos = q2 * dt**4 / 4.0
+        s[:, 0, 0] = p[:, 0, 0] + 2 * dt * p[:, 0, 1] + dt**2 * p[:, 1, 1] + q_pos + r2
+        s[:, 1, 1] = p[:, 2, 2] + 2 * dt * p[:, 2, 3] + dt**2 * p[:, 3, 3] + q_pos + r2
+        s[:, 0, 1] = s[:, 1, 0] = p[:, 0, 2] + dt * (p[:, 1, 2] + p[:, 0, 3]) + dt**2 * p[:, 1, 3]
+        pos = x[:, [0, 2]] + dt[:, None] * x[:, [1, 3]]
+        vel = x[:, [1, 3]]
+        lead = scan.plot_times_s[None, :] - t_ref[:, None]  # (T, P)
+        nu = scan.plots_ne[None, :, :] - (pos[:, None, :] + lead[..., None] * vel[:, None, :])
+        return t_ref, np.einsum("tpi,tij,tpj->tp", nu, np.linalg.inv(s), nu)
 
     def _start(self, time_s: float, plot: np.ndarray) -> None:
         cfg = self.config
@@ -177,18 +204,18 @@ class TrackManager:
     def _merge_duplicates(self) -> int:
         m = self.config.manager
         confirmed = sorted((t for t in self.tracks.values() if t.status == CONFIRMED), key=lambda t: t.track_id)
+        if len(confirmed) < 2:
+            return 0
+        x = np.array([t.filter.x for t in confirmed])
+        dp = np.hypot(x[:, None, 0] - x[None, :, 0], x[:, None, 2] - x[None, :, 2])
+        dv = np.hypot(x[:, None, 1] - x[None, :, 1], x[:, None, 3] - x[None, :, 3])
+        close = np.triu((dp < m.duplicate_distance_m) & (dv < m.duplicate_speed_mps), k=1)
         removed = 0
-        for i, older in enumerate(confirmed):
-            if older.key not in self.tracks:
-                continue
-            for younger in confirmed[i + 1:]:
-                if younger.key not in self.tracks:
-                    continue
-                a, b = older.filter.x, younger.filter.x
-                if (np.hypot(a[0] - b[0], a[2] - b[2]) < m.duplicate_distance_m
-                        and np.hypot(a[1] - b[1], a[3] - b[3]) < m.duplicate_speed_mps):
-                    self._delete(younger)
-                    removed += 1
+        for i, j in zip(*np.nonzero(close), strict=True):  # i older than j (sorted by id)
+            older, younger = confirmed[i], confirmed[j]
+            if older.key in self.tracks and younger.key in self.tracks:
+                self._delete(younger)
+                removed += 1
         return removed
 
     def confirmed(self) -> list[RadarTrack]:
@@ -198,8 +225,13 @@ class TrackManager:
         """The state handed to COLAV at ``time_s``: the PDAF posterior, or its
         retrodiction over the window (eqs. 5-9), predicted with constant velocity."""
         if retrodiction and len(track.window) >= 2:
-            times, states, covs = zip(*track.window, strict=True)
-            r = retrodict(times, states, covs)
+            if track.retrodicted is None:
+                for entry in track.window:  # P^-1 once per posterior, only for retrodicted tracks
+                    if entry[3] is None:
+                        entry[3] = np.linalg.inv(entry[2])
+                times, states, covs, infos = zip(*track.window, strict=True)
+                track.retrodicted = retrodict(times, states, covs, infos)
+            r = track.retrodicted
             x, p, t0 = r.x, r.p, r.time_s
         else:
             x, p, t0 = track.filter.x, track.filter.P, track.filter.time_s

@@ -28,19 +28,20 @@ def gate_threshold(gate_probability: float, dim: int = 2) -> float:
     return float(chi2.ppf(gate_probability, dim))
 
 
-def mahalanobis_sq(innovations: np.ndarray, s: np.ndarray) -> np.ndarray:
+def mahalanobis_sq(innovations: np.ndarray, s: np.ndarray, s_inv: np.ndarray | None = None) -> np.ndarray:
     """nu_i^T S^-1 nu_i for each row of ``innovations`` (n x 2)."""
-    s_inv = np.linalg.inv(s)
+    s_inv = np.linalg.inv(s) if s_inv is None else s_inv
     return np.einsum("ij,jk,ik->i", innovations, s_inv, innovations)
 
 
 def association_probabilities(innovations: np.ndarray, s: np.ndarray, detection_probability: float,
-                              gate_probability: float, clutter_density_per_m2: float) -> tuple[float, np.ndarray]:
+                              gate_probability: float, clutter_density_per_m2: float,
+                              d2: np.ndarray | None = None) -> tuple[float, np.ndarray]:
     """(beta_0, beta_1..m) for the validated innovations (m x 2): probability that
-    none / plot i is the target (parametric PDAF)."""
+    none / plot i is the target (parametric PDAF). ``d2``: their nu^T S^-1 nu, if known."""
     pd, pg, lam = detection_probability, gate_probability, clutter_density_per_m2
     nu = np.asarray(innovations, dtype=float).reshape(-1, 2)
-    d2 = mahalanobis_sq(nu, s)
+    d2 = mahalanobis_sq(nu, s) if d2 is None else d2
     norm = 1.0 / (2.0 * math.pi * math.sqrt(np.linalg.det(s)))
     likelihood_ratio = pd * norm * np.exp(-0.5 * d2) / lam
     denom = 1.0 - pd * pg + likelihood_ratio.sum()
@@ -63,15 +64,16 @@ def pdaf_update(x_pred: np.ndarray, p_pred: np.ndarray, h: np.ndarray, r: np.nda
     x_pred = np.asarray(x_pred, dtype=float).reshape(-1)
     s = h @ p_pred @ h.T + r
     plots = np.asarray(plots, dtype=float).reshape(-1, 2)
+    s_inv = np.linalg.inv(s)
     innovations = plots - h @ x_pred
-    validated = np.flatnonzero(mahalanobis_sq(innovations, s) <= gate_threshold(gate_probability)) \
-        if len(plots) else np.zeros(0, dtype=int)
+    d2 = mahalanobis_sq(innovations, s, s_inv)
+    validated = np.flatnonzero(d2 <= gate_threshold(gate_probability))
     if validated.size == 0:
         return PdafResult(x_pred, p_pred, 1.0, np.zeros(0), validated)
     nu_i = innovations[validated]
     beta0, betas = association_probabilities(nu_i, s, detection_probability, gate_probability,
-                                             clutter_density_per_m2)
-    k = p_pred @ h.T @ np.linalg.inv(s)
+                                             clutter_density_per_m2, d2[validated])
+    k = p_pred @ h.T @ s_inv
     nu = betas @ nu_i
     x = x_pred + k @ nu
     p_c = p_pred - k @ s @ k.T

@@ -31,21 +31,21 @@ class Retrodicted:
     scans: int  # number of posteriors used
 
 
-def retrodict(times_s, states, covariances) -> Retrodicted:
-    """Eqs. 7-9 over the given posteriors (oldest first); returns the state at the newest time."""
+def retrodict(times_s, states, covariances, informations=None) -> Retrodicted:
+    """Eqs. 7-9 over the given posteriors (oldest first); returns the state at the newest time.
+
+    ``informations`` (the inverses P^-1, if the caller has them) saves the inversions."""
     times = np.asarray(times_s, dtype=float)
     n = len(times)
     if n < 2:
         raise ValueError("retrodiction needs at least two scans")
     t0 = times[0]
-    info = np.zeros((4, 4))
-    rhs = np.zeros(4)
-    for t, x, p in zip(times, states, covariances, strict=True):
-        f = transition(t - t0)
-        w = np.linalg.inv(p)
-        ftw = f.T @ w
-        info += ftw @ f
-        rhs += ftw @ np.asarray(x, dtype=float).reshape(4)
+    w = np.array([np.linalg.inv(p) for p in covariances] if informations is None else informations)
+    f = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()  # F_r blocks of eq. 8
+    f[:, 0, 1] = f[:, 2, 3] = times - t0
+    ftw = np.einsum("nji,njk->nik", f, w)  # F_k^T W_k
+    info = np.einsum("nij,njk->ik", ftw, f)  # F_r^T W F_r
+    rhs = np.einsum("nij,nj->i", ftw, np.asarray(states, dtype=float).reshape(n, 4))  # F_r^T W x_r
     p_start = np.linalg.inv(info)
     x_start = p_start @ rhs
     f_k = transition(times[-1] - t0)

@@ -186,8 +186,7 @@ def _merge_static(new: AisReport, old: AisReport) -> AisReport:
 
 def _make_track(track_id, time_s, x, p, mmsi, source, status, age_s, length_m, width_m) -> Track:
     """Build the immutable Track (state reordered from [pN, vN, pE, vE] to [N, E, vN, vE])."""
-    order = TO_TRACK_ORDER
-    cov = p[np.ix_(order, order)]
+    cov = p[TO_TRACK_ORDER][:, TO_TRACK_ORDER]
     kwargs = {}
     if length_m is not None:
         kwargs["length_m"] = float(length_m)
@@ -195,4 +194,4 @@ def _make_track(track_id, time_s, x, p, mmsi, source, status, age_s, length_m, w
         kwargs["width_m"] = float(width_m)
     return Track(track_id=int(track_id), time_s=float(time_s), north_m=float(x[0]), east_m=float(x[2]),
                  v_north_mps=float(x[1]), v_east_mps=float(x[3]), mmsi=mmsi, source=source, status=status,
-                 age_s=float(age_s), covariance=tuple(tuple(float(v) for v in row) for row in cov), **kwargs)
+                 age_s=float(age_s), covariance=tuple(map(tuple, cov.tolist())), **kwargs)

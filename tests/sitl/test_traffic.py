@@ -106,3 +106,24 @@ def test_publisher_rate_limits_and_fills_fields():
         msg = encode(mav, name, fields)
         assert msg.get_type() == name
         assert len(msg.pack(mav)) > 20
+
+
+def test_shadowing_polar_noise_and_shipped_config():
+    from companion.config import CONFIG_DIR, load
+    from companion.tracking.config import load_tracking_config
+
+    cfg = load(CONFIG_DIR / "sensors.yaml", RadarEmitterConfig, section="radar_sim")
+    assert cfg == RadarEmitterConfig()  # the shipped file states the defaults (Paper D r, T)
+    assert load(CONFIG_DIR / "sensors.yaml", AisEmitterConfig, section="ais_sim") == AisEmitterConfig()
+    tcfg = load_tracking_config()
+    assert (tcfg.ncv.process_noise_std_mps2, tcfg.ncv.measurement_noise_std_m, tcfg.ncv.scan_period_s,
+            tcfg.retrodiction.window_scans) == (0.5, 6.86, 2.4, 5)
+    specs = load_vessels([{"name": "big", "ais_class": "none", "north_m": 300, "east_m": 0, "speed_mps": 0,
+                           "length_m": 60},
+                          {"name": "hidden", "ais_class": "none", "north_m": 900, "east_m": 5, "speed_mps": 0}])
+    shadow = RadarEmitter(RadarEmitterConfig(shadowing=True, detection_probability=1.0,
+                                             clutter_density_per_m2=0.0, noise_model="polar"), seed=1)
+    plots = shadow.scan(0.0, OwnPose(0.0, 0.0, 0.0, 0.0), Traffic(specs).truths)
+    assert len(plots) == 1 and plots[0].range_m == pytest.approx(300.0, abs=30.0)
+    clear = RadarEmitter(RadarEmitterConfig(detection_probability=1.0, clutter_density_per_m2=0.0), seed=1)
+    assert len(clear.scan(0.0, OwnPose(0.0, 0.0, 0.0, 0.0), Traffic(specs).truths)) == 2

@@ -12,6 +12,7 @@ tracking:
   manager:
     confirm_m: 4                    # M-of-N initiation: 4 gated scans ...
     confirm_n: 5                    # ... in the first 5
+    second_scan_hit: true           # two-point start: a one-plot track must be gated on the next scan
     delete_after_misses: 5          # 5 scans (12 s) without a plot in the gate
     init_speed_std_mps: 5.0           # per axis: 15 m/s at 3 sigma
     max_speed_mps: 20.0

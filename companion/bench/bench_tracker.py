@@ -17,13 +17,18 @@ from sitl.traffic import Traffic, VesselSpec
 
 
 def _twenty_targets() -> list[VesselSpec]:
+    """20 vessels shuttling on 250 m legs between 300 and 1200 m, so all stay in radar range."""
     rng = np.random.default_rng(7)
     specs = []
     for i in range(20):
         a = 2 * math.pi * i / 20
-        r = rng.uniform(400.0, 1300.0)
-        specs.append(VesselSpec(name=f"t{i}", ais_class="none", north_m=r * math.cos(a), east_m=r * math.sin(a),
-                                course_deg=float(rng.uniform(0, 360)), speed_mps=float(rng.uniform(2, 8))))
+        r = rng.uniform(300.0, 1000.0)
+        n0, e0 = r * math.cos(a), r * math.sin(a)
+        c = rng.uniform(0, 2 * math.pi)
+        n1, e1 = n0 + 250.0 * math.cos(c), e0 + 250.0 * math.sin(c)
+        specs.append(VesselSpec(name=f"t{i}", ais_class="none", north_m=n0, east_m=e0,
+                                course_deg=math.degrees(c), speed_mps=float(rng.uniform(2, 8)),
+                                route=((n1, e1), (n0, e0)) * 40))
     return specs
 
 

@@ -35,6 +35,7 @@ class ManagerConfig:
 
     confirm_m: int = param(4, min=1, max=20, doc="M detections ...")
     confirm_n: int = param(5, min=1, max=20, doc="... within the first N scans confirm a tentative track")
+    second_scan_hit: bool = param(True, doc="a one-plot track must be gated on its next scan (two-point start)")
     delete_after_misses: int = param(5, min=1, max=100, doc="consecutive scans without a gated plot delete a confirmed track")
     init_speed_std_mps: float = param(5.0, min=0.1, max=50.0, doc="velocity std per axis of a one-plot track")
     max_speed_mps: float = param(20.0, min=0.5, max=100.0, doc="a tentative track faster than this is dropped")

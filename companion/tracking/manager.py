@@ -12,7 +12,8 @@ outside every confirmed track's gate. Plots inside no track's gate (and outside 
 confirmed track) start new tentative tracks (one-plot start,
 zero velocity with a wide velocity prior). A tentative track with M gated
 scans within its first N is confirmed and gets the next public id; one that
-can no longer reach M is dropped. A confirmed track is deleted after
+can no longer reach M (or, with ``second_scan_hit``, misses the scan right after
+its first plot) is dropped. A confirmed track is deleted after
 ``delete_after_misses`` scans in a row without a gated plot, or when its
 position std exceeds ``max_position_std_m``. Two confirmed tracks that
 coincide in position and velocity are merged (the older id survives).
@@ -188,7 +189,8 @@ class TrackManager:
                 track.status = CONFIRMED
                 track.track_id = self.next_public_id()
                 return 1
-            if track.scans - track.hits > m.confirm_n - m.confirm_m or track.scans >= m.confirm_n:
+            if (track.scans - track.hits > m.confirm_n - m.confirm_m or track.scans >= m.confirm_n
+                    or (m.second_scan_hit and track.scans == 2 and track.hits < 2)):
                 del self.tracks[track.key]
             return 0
         pos_std = float(np.sqrt(max(track.filter.P[0, 0], track.filter.P[2, 2])))

@@ -42,7 +42,7 @@ def association_probabilities(innovations: np.ndarray, s: np.ndarray, detection_
     pd, pg, lam = detection_probability, gate_probability, clutter_density_per_m2
     nu = np.asarray(innovations, dtype=float).reshape(-1, 2)
     d2 = mahalanobis_sq(nu, s) if d2 is None else d2
-    norm = 1.0 / (2.0 * math.pi * math.sqrt(np.linalg.det(s)))
+    norm = 1.0 / (2.0 * math.pi * math.sqrt(s[0, 0] * s[1, 1] - s[0, 1] * s[1, 0]))
     likelihood_ratio = pd * norm * np.exp(-0.5 * d2) / lam
     denom = 1.0 - pd * pg + likelihood_ratio.sum()
     return (1.0 - pd * pg) / denom, likelihood_ratio / denom
@@ -62,9 +62,11 @@ def pdaf_update(x_pred: np.ndarray, p_pred: np.ndarray, h: np.ndarray, r: np.nda
                 clutter_density_per_m2: float) -> PdafResult:
     """Gate ``plots`` (n x 2) and do the PDAF measurement update."""
     x_pred = np.asarray(x_pred, dtype=float).reshape(-1)
-    s = h @ p_pred @ h.T + r
+    ph_t = p_pred @ h.T
+    s = h @ ph_t + r
     plots = np.asarray(plots, dtype=float).reshape(-1, 2)
-    s_inv = np.linalg.inv(s)
+    det = s[0, 0] * s[1, 1] - s[0, 1] * s[1, 0]
+    s_inv = np.array([[s[1, 1], -s[0, 1]], [-s[1, 0], s[0, 0]]]) / det
     innovations = plots - h @ x_pred
     d2 = mahalanobis_sq(innovations, s, s_inv)
     validated = np.flatnonzero(d2 <= gate_threshold(gate_probability))
@@ -73,7 +75,7 @@ def pdaf_update(x_pred: np.ndarray, p_pred: np.ndarray, h: np.ndarray, r: np.nda
     nu_i = innovations[validated]
     beta0, betas = association_probabilities(nu_i, s, detection_probability, gate_probability,
                                              clutter_density_per_m2, d2[validated])
-    k = p_pred @ h.T @ s_inv
+    k = ph_t @ s_inv
     nu = betas @ nu_i
     x = x_pred + k @ nu
     p_c = p_pred - k @ s @ k.T

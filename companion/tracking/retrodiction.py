@@ -41,11 +41,12 @@ def retrodict(times_s, states, covariances, informations=None) -> Retrodicted:
         raise ValueError("retrodiction needs at least two scans")
     t0 = times[0]
     w = np.array([np.linalg.inv(p) for p in covariances] if informations is None else informations)
-    f = np.broadcast_to(np.eye(4), (n, 4, 4)).copy()  # F_r blocks of eq. 8
+    f = np.zeros((n, 4, 4))  # F_r blocks of eq. 8
+    f[:, [0, 1, 2, 3], [0, 1, 2, 3]] = 1.0
     f[:, 0, 1] = f[:, 2, 3] = times - t0
-    ftw = np.einsum("nji,njk->nik", f, w)  # F_k^T W_k
-    info = np.einsum("nij,njk->ik", ftw, f)  # F_r^T W F_r
-    rhs = np.einsum("nij,nj->i", ftw, np.asarray(states, dtype=float).reshape(n, 4))  # F_r^T W x_r
+    ftw = f.transpose(0, 2, 1) @ w  # F_k^T W_k
+    info = (ftw @ f).sum(axis=0)  # F_r^T W F_r
+    rhs = (ftw @ np.asarray(states, dtype=float).reshape(n, 4, 1)).sum(axis=0)[:, 0]  # F_r^T W x_r
     p_start = np.linalg.inv(info)
     x_start = p_start @ rhs
     f_k = transition(times[-1] - t0)

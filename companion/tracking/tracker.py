@@ -92,8 +92,9 @@ class Tracker:
         q = self.config.ncv.process_noise_std_mps2
         radar = self.manager.confirmed()
         fresh = [a for a in self.ais.values() if time_s - a.report.time_s <= cfg.ais_fresh_s]
+        fresh_mmsi = {a.mmsi for a in fresh}
         for a in self.ais.values():
-            if a not in fresh:
+            if a.mmsi not in fresh_mmsi:
                 a.radar_key = None
         if not radar or not fresh:
             for a in fresh:
@@ -120,6 +121,11 @@ class Tracker:
         self._radar_mmsi[track.key] = target.mmsi
         radar_id = self._radar_vessel_id.get(track.key, track.track_id)
         vessel_id = radar_id if target.vessel_id is None else min(radar_id, target.vessel_id)
+        for key, other in self.manager.tracks.items():
+            if key != track.key and self._radar_vessel_id.get(key, other.track_id) == vessel_id:
+                vessel_id = radar_id  # that id is carried by another live radar track
+            if key != track.key and self._radar_mmsi.get(key) == target.mmsi:
+                del self._radar_mmsi[key]  # the MMSI moved to this radar track
         target.vessel_id = vessel_id
         self._radar_vessel_id[track.key] = vessel_id
         for other in self.ais.values():  # the MMSI moved to this radar track

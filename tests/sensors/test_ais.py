@@ -107,3 +107,33 @@ def test_ais_vessel_fields_from_dict_and_pymavlink():
     assert from_ais_vessel(no_vel, 10.0, ORIGIN).sog_mps is None
     with pytest.raises(ValueError, match="position not available"):
         from_ais_vessel(dict(fields, lat=2**31 - 1), 10.0, ORIGIN)
+
+
+def test_nmea_over_udp_from_the_emitter_to_the_decoder():
+    import time
+
+    from companion.sensors.readers import UdpLineReader
+    from sitl.ais_emitter import AisEmitter, AisEmitterConfig, UdpNmeaSender
+    from sitl.traffic import Traffic, load_vessels
+
+    reader = UdpLineReader(0, host="127.0.0.1")
+    sender = UdpNmeaSender("127.0.0.1", reader.sock.getsockname()[1])
+    traffic = Traffic(load_vessels([{"name": "b", "mmsi": 257000004, "ais_class": "B", "north_m": 50,
+                                     "east_m": 60, "course_deg": 30, "speed_mps": 3}]))
+    emitter = AisEmitter(ORIGIN, AisEmitterConfig(drop_probability=0.0), seed=3)
+    assert emitter.step(1.0, traffic.advance_to(1.0)) == []  # in flight (latency 0.1-0.8 s)
+    sent = sender.send(emitter.step(2.0, traffic.advance_to(2.0)))
+    assert sent == 3  # type 18 + type 24 parts A and B
+    dec = AisNmeaDecoder(ORIGIN)
+    reports, deadline = [], time.monotonic() + 10.0
+    received = 0
+    while received < sent and time.monotonic() < deadline:
+        for rx, line in reader.poll(timeout_s=0.5):
+            received += 1
+            reports += dec.feed(line, rx)
+    sender.close()
+    reader.close()
+    assert received == sent
+    assert [r.mmsi for r in reports] == [257000004]
+    # position of the transmit time (1 s): 50 m + 3 m/s * cos(30 deg) * 1 s
+    assert reports[0].north_m == pytest.approx(52.6, abs=1.0) and reports[0].ais_class == "B"

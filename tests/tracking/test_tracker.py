@@ -129,3 +129,24 @@ def test_retrodiction_switch_and_track_fields():
     assert ahead.north_m == pytest.approx(retro.north_m + 10.0 * retro.v_north_mps, abs=1e-6)
     with pytest.raises(ValueError, match="older"):
         tracker.update_radar(RadarScan.at_one_time(t - 5.0, np.zeros((0, 2))))
+
+
+def test_fusion_identity_moves_without_duplicate_ids():
+    from companion.tracking.measurements import AisReport
+
+    tracker = Tracker(load_tracking_config())
+    for k in range(1, 16):  # two noise-free vessels 300 m apart, both 5 m/s east
+        t = 2.4 * k
+        tracker.update_radar(RadarScan.at_one_time(t, [[500.0, 5.0 * t], [800.0, 5.0 * t]]))
+        tracker.update_ais(AisReport(257000001, t, 500.0, 5.0 * t, 5.0, math.pi / 2))
+    fused = [trk for trk in tracker.tracks(t) if trk.source == "fused"]
+    assert len(fused) == 1 and fused[0].north_m == pytest.approx(500.0, abs=2.0) and fused[0].mmsi == 257000001
+    for k in range(16, 24):  # the MMSI now reports the other vessel's position
+        t = 2.4 * k
+        tracker.update_radar(RadarScan.at_one_time(t, [[500.0, 5.0 * t], [800.0, 5.0 * t]]))
+        tracker.update_ais(AisReport(257000001, t, 800.0, 5.0 * t, 5.0, math.pi / 2))
+    tracks = tracker.tracks(t)
+    assert len(tracks) == 2 and len({trk.track_id for trk in tracks}) == 2
+    by_north = sorted(tracks, key=lambda trk: trk.north_m)
+    assert by_north[0].mmsi is None and by_north[0].source == "radar"
+    assert by_north[1].mmsi == 257000001 and by_north[1].source == "fused"

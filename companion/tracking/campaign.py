@@ -270,11 +270,16 @@ def main(argv=None) -> int:
     parser.add_argument("--hours", type=float, default=1.0, help="clutter-only run length for false tracks")
     parser.add_argument("--window", type=int, default=None, help="override N_s")
     parser.add_argument("--figure", default=None, help="write the course figure (PNG) here")
+    parser.add_argument("--radar-noise", type=float, default=None,
+                        help="emitter position noise std (m); the tracker keeps r from its config")
     args = parser.parse_args(argv)
+    radar = RadarEmitterConfig()
+    if args.radar_noise is not None:
+        radar = replace(radar, position_std_m=args.radar_noise)
     tracking = TrackingConfig()
     if args.window:
         tracking = replace(tracking, retrodiction=replace(tracking.retrodiction, window_scans=args.window))
-    summaries, false = run_campaign(args.seeds, tracking, false_track_hours=args.hours)
+    summaries, false = run_campaign(args.seeds, tracking, radar, false_track_hours=args.hours)
     print(format_report(summaries, false))
     if args.figure:
         course_figure(args.figure, tracking=tracking)

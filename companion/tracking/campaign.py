@@ -26,10 +26,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from companion.geo import wrap_pi
-from companion.sensors.radar import Pose, PoseHistory, compensate
+from companion.state import VesselState
 from companion.tracking.config import TrackingConfig
-from companion.tracking.tracker import Tracker
-from sitl.radar_emitter import OwnPose, RadarEmitter, RadarEmitterConfig
+from companion.tracking.lockstep import LockstepSensors
+from sitl.radar_emitter import RadarEmitterConfig
 from sitl.traffic import Manoeuvre, Traffic, VesselSpec
 
 OWN_SPEED_MPS = 4.0  # Paper D: the ASV held 4 m/s; the target ~5 m/s from >= 900 m
@@ -93,10 +93,8 @@ def simulate(encounter_targets, duration_s: float, seed: int, tracking: Tracking
     radar = radar or RadarEmitterConfig()
     period = radar.scan_period_s
     traffic = Traffic(encounter_targets)
-    emitter = RadarEmitter(radar, seed=seed)
-    tracker = Tracker(tracking or TrackingConfig())
-    poses = PoseHistory(max_age_s=3 * period)
-    poses.add(Pose(0.0, 0.0, 0.0, 0.0))
+    sensors = LockstepSensors(radar, tracking, seed=seed)
+    tracker = sensors.tracker
     raw, retro = Errors(), Errors()
     covered = eligible = 0
     ids_on_target: list[int] = []
@@ -106,14 +104,13 @@ def simulate(encounter_targets, duration_s: float, seed: int, tracking: Tracking
     trace = []
     turn_hits = {"raw": [], "retro": []}
     n_scans = int(duration_s / period)
-    for k in range(n_scans):
-        t0, t1 = k * period, (k + 1) * period
-        truths = traffic.advance_to(t0)
-        plots = emitter.scan(t0, OwnPose(t0, OWN_SPEED_MPS * t0, 0.0, 0.0, OWN_SPEED_MPS, 0.0), truths)
-        for tp in np.arange(t0 + 0.1, t1 + 1e-9, 0.1):
-            poses.add(Pose(float(tp), OWN_SPEED_MPS * float(tp), 0.0, 0.0))
-        tracker.update_radar(compensate(plots, poses, t1))
+    step_s = period / 24.0
+    for i in range(n_scans * 24 + 1):
+        t1 = i * step_s
+        own = VesselState(t1, OWN_SPEED_MPS * t1, 0.0, OWN_SPEED_MPS, 0.0, 0.0, 0.0)
         truths = traffic.advance_to(t1)
+        if sensors.step(own, truths) is None:
+            continue
         own_n = OWN_SPEED_MPS * t1
         outputs = {"raw": tracker.tracks(t1, retrodiction=False), "retro": tracker.tracks(t1, retrodiction=True)}
         all_confirmed.update(t.track_id for t in outputs["raw"])

@@ -7,45 +7,29 @@ import numpy as np
 import pytest
 
 from companion.geo import GeoOrigin
-from companion.sensors.ais import AisNmeaDecoder
-from companion.sensors.radar import Pose, PoseHistory, compensate
+from companion.state import VesselState
 from companion.tracking.config import load_tracking_config
+from companion.tracking.lockstep import LockstepSensors
 from companion.tracking.measurements import RadarScan
 from companion.tracking.tracker import Tracker
-from sitl.ais_emitter import AisEmitter
-from sitl.radar_emitter import OwnPose, RadarEmitter, RadarEmitterConfig
 from sitl.traffic import Manoeuvre, Traffic, VesselSpec
 
 ORIGIN = GeoOrigin(63.44, 10.40)
 
 
-def run(specs, duration_s, seed=1, radar_cfg=None, with_ais=True, sample_every=1):
-    """Own ship still at the origin heading north; returns [(t, tracks, truths)]."""
-    radar_cfg = radar_cfg or RadarEmitterConfig()
+def run(specs, duration_s, seed=1, radar_cfg=None, with_ais=True):
+    """Own ship still at the origin heading north, 0.5 s lock-step; returns [(t, tracks, truths)]
+    after every radar scan, the tracker and the AIS decoder."""
     traffic = Traffic(specs)
-    radar = RadarEmitter(radar_cfg, seed=seed)
-    ais = AisEmitter(ORIGIN, seed=seed)
-    decoder = AisNmeaDecoder(ORIGIN)
-    tracker = Tracker(load_tracking_config())
-    poses = PoseHistory()
-    poses.add(Pose(0.0, 0.0, 0.0, 0.0))
-    period = radar_cfg.scan_period_s
+    sensors = LockstepSensors(radar_cfg, load_tracking_config(), seed=seed,
+                              ais_origin=ORIGIN if with_ais else None, first_scan_s=0.0)
     out = []
-    for k in range(int(duration_s / period)):
-        t0, t1 = k * period, (k + 1) * period
-        plots = radar.scan(t0, OwnPose(t0, 0.0, 0.0, 0.0), traffic.advance_to(t0))
-        poses.add(Pose(t1, 0.0, 0.0, 0.0))
-        if with_ais:
-            for tp in np.arange(t0 + 0.5, t1 + 1e-9, 0.5):
-                for tx in ais.step(float(tp), traffic.advance_to(float(tp))):
-                    for line in tx.nmea:
-                        for report in decoder.feed(line, tx.rx_time_s):
-                            tracker.update_ais(report)
-        traffic.advance_to(t1)
-        tracker.update_radar(compensate(plots, poses, t1))
-        if k % sample_every == 0:
-            out.append((t1, tracker.tracks(t1), traffic.truths))
-    return out, tracker, decoder
+    for i in range(int(duration_s / 0.5) + 1):
+        t = 0.5 * i
+        truths = traffic.advance_to(t)
+        if sensors.step(VesselState(t, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), truths) is not None:
+            out.append((t, sensors.tracks(t), truths))
+    return out, sensors.tracker, sensors.decoder
 
 
 def nearest(tracks, v, gate=40.0):

@@ -72,6 +72,10 @@ class PoseHistory:
         while self._poses and pose.time_s - self._poses[0].time_s > self.max_age_s:
             self._poses.pop(0)
 
+    @property
+    def newest_time_s(self) -> float | None:
+        return self._poses[-1].time_s if self._poses else None
+
     def at(self, time_s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(north, east, heading) at the given time(s); a time outside the history is an
         error (no extrapolation: a plot newer than the newest pose must wait for it)."""

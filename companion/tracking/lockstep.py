@@ -44,7 +44,8 @@ class LockstepSensors:
     def step(self, own: VesselState, truths) -> ScanStats | None:
         """Advance to ``own.time_s`` (increasing); returns the stats of a scan processed now."""
         t = own.time_s
-        if not self.poses._poses or t > self.poses._poses[-1].time_s:
+        newest = self.poses.newest_time_s
+        if newest is None or t > newest:
             self.poses.add(Pose(t, own.north_m, own.east_m, own.heading_rad))
         if self.ais is not None:
             for tx in self.ais.step(t, truths):

@@ -82,7 +82,7 @@ class TrackManager:
         self._keys = itertools.count(1)
         self._ids = itertools.count(1)
         self.last_scan_s: float | None = None
-        self.deleted_ids: list[int] = []
+        self.deleted_ids: deque[int] = deque(maxlen=1000)  # recent public ids of deleted tracks
 
     def next_public_id(self) -> int:
         """Public ids are shared with AIS-only targets (fusion.py), so they come from here."""

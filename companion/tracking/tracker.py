@@ -42,6 +42,7 @@ class Tracker:
         self.ais: dict[int, AisTarget] = {}
         self._radar_vessel_id: dict[int, int] = {}  # radar key -> public vessel id (after a merge with AIS)
         self._radar_mmsi: dict[int, int] = {}  # radar key -> MMSI remembered after association
+        self._radar_dims: dict[int, tuple] = {}  # radar key -> (length, width) from AIS static data
         self._ais_accepted = 0
         self._ais_out_of_order = 0
         self.time_s: float | None = None
@@ -52,7 +53,7 @@ class Tracker:
         stats = self.manager.update(scan)
         self._advance(scan.time_s)
         live = set(self.manager.tracks)
-        for mapping in (self._radar_vessel_id, self._radar_mmsi):
+        for mapping in (self._radar_vessel_id, self._radar_mmsi, self._radar_dims):
             for key in [k for k in mapping if k not in live]:
                 del mapping[key]
         for target in self.ais.values():
@@ -128,6 +129,8 @@ class Tracker:
                 del self._radar_mmsi[key]  # the MMSI moved to this radar track
         target.vessel_id = vessel_id
         self._radar_vessel_id[track.key] = vessel_id
+        if target.report.length_m is not None:
+            self._radar_dims[track.key] = (target.report.length_m, target.report.width_m)
         for other in self.ais.values():  # the MMSI moved to this radar track
             if other is not target and other.radar_key == track.key:
                 other.radar_key = None
@@ -148,7 +151,7 @@ class Tracker:
             if track.status != CONFIRMED and not include_tentative:
                 continue
             x, p = self.manager.output_state(track, time_s, retro)
-            source, length, width = "radar", None, None
+            source, (length, width) = "radar", self._radar_dims.get(track.key, (None, None))
             ais = by_key.get(track.key)
             if ais is not None:
                 xa, pa = ais.state(time_s, cfg, q)

@@ -51,6 +51,7 @@ def test_vessel_that_switches_off_ais_keeps_its_radar_track():
     for _t, trks, f in late:
         assert f is not None, "radar track lost after AIS switched off"
         assert f.source == "radar" and f.track_id == vessel_id and f.mmsi == 257000001
+        assert f.length_m == 30.0  # AIS dimensions stay with the vessel
         assert len(trks) == 1  # no AIS ghost next to it
     assert decoder.stats["reports"] > 5
 

@@ -119,3 +119,22 @@ def _shadowed(rng_m, rel, seen, margin_deg) -> bool:
         if abs(_wrap(rel - rel2)) < half_width:
             return True
     return False
+
+
+class UdpPlotSender:
+    """Edge: send each revolution's plots as one datagram in the documented JSON format
+    (companion.sensors.radar.encode_plots)."""
+
+    def __init__(self, host: str, port: int):
+        import socket
+
+        self.addr = (host, port)
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+
+    def send(self, scan_time_s: float, plots: list[RadarPlot]) -> int:
+        from companion.sensors.radar import encode_plots
+
+        return self.sock.sendto(encode_plots(scan_time_s, plots), self.addr)
+
+    def close(self) -> None:
+        self.sock.close()

@@ -1,7 +1,6 @@
 """Radar input: motion compensation, the UDP plot format over a real socket, ARPA TTM."""
 
 import math
-import socket
 
 import numpy as np
 import pytest
@@ -17,6 +16,7 @@ from companion.sensors.radar import (
     parse_ttm,
 )
 from companion.sensors.readers import UdpDatagramReader
+from sitl.radar_emitter import UdpPlotSender
 
 
 def test_motion_compensation_uses_the_pose_at_each_plot_time():
@@ -40,9 +40,10 @@ def test_plot_datagram_roundtrip_over_udp_and_bad_input():
     reader = UdpDatagramReader(0, host="127.0.0.1")
     port = reader.sock.getsockname()[1]
     plots = [RadarPlot(1.25, 812.3, math.radians(37.25), 0.7), RadarPlot(2.0, 90.0, math.radians(-10.0))]
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as tx:
-        tx.sendto(encode_plots(2.4, plots), ("127.0.0.1", port))
-        got = reader.poll(timeout_s=5.0)
+    sender = UdpPlotSender("127.0.0.1", port)  # the SITL side
+    assert sender.send(2.4, plots) == len(encode_plots(2.4, plots))
+    got = reader.poll(timeout_s=5.0)
+    sender.close()
     reader.close()
     assert len(got) == 1
     scan_time, decoded = decode_plots(got[0][1])

@@ -127,3 +127,20 @@ def test_shadowing_polar_noise_and_shipped_config():
     assert len(plots) == 1 and plots[0].range_m == pytest.approx(300.0, abs=30.0)
     clear = RadarEmitter(RadarEmitterConfig(detection_probability=1.0, clutter_density_per_m2=0.0), seed=1)
     assert len(clear.scan(0.0, OwnPose(0.0, 0.0, 0.0, 0.0), Traffic(specs).truths)) == 2
+
+
+def test_ais_emitter_drops_and_is_seeded():
+    specs = load_vessels([{"name": f"v{i}", "mmsi": 257000100 + i, "ais_class": "A", "north_m": 100 * i,
+                           "speed_mps": 5} for i in range(5)])
+
+    def transmissions(seed, drop):
+        traffic = Traffic(specs)
+        emitter = AisEmitter(ORIGIN, AisEmitterConfig(drop_probability=drop), seed=seed)
+        return [(round(tx.rx_time_s, 6), tx.mmsi, tx.nmea) for t in np.arange(0.0, 300.0, 0.5)
+                for tx in emitter.step(float(t), traffic.advance_to(float(t)))]
+
+    full = transmissions(1, 0.0)
+    half = transmissions(1, 0.5)
+    assert len(full) == 5 * (30 + 1)  # one position report every 10 s plus one static (type 5) each
+    assert len(half) == pytest.approx(len(full) / 2, rel=0.2)
+    assert transmissions(2, 0.5) == transmissions(2, 0.5)  # same seed, same stream

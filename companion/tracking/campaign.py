@@ -59,13 +59,16 @@ class Errors:
     pos: list = field(default_factory=list)
     course_deg: list = field(default_factory=list)
     speed: list = field(default_factory=list)
+    course_step_deg: list = field(default_factory=list)  # scan-to-scan change of the course error
+    last: tuple | None = None  # (track id, course error deg) of the previous scan
 
     def summary(self) -> dict[str, float]:
         p, c, s = (np.asarray(v, dtype=float) for v in (self.pos, self.course_deg, self.speed))
         if not len(p):
             return {}
         return {"pos_rmse_m": _rms(p), "course_rmse_deg": _rms(c), "course_std_deg": float(np.std(c)),
-                "speed_rmse_mps": _rms(s), "speed_std_mps": float(np.std(s))}
+                "speed_rmse_mps": _rms(s), "speed_std_mps": float(np.std(s)),
+                "course_jitter_deg": _rms(np.asarray(self.course_step_deg)) if self.course_step_deg else float("nan")}
 
 
 def _rms(a: np.ndarray) -> float:
@@ -137,7 +140,11 @@ def simulate(encounter_targets, duration_s: float, seed: int, tracking: Tracking
                 continue
             row[col] = math.degrees(best.course_rad)
             errs.pos.append(math.hypot(best.north_m - v.north_m, best.east_m - v.east_m))
-            errs.course_deg.append(math.degrees(wrap_pi(best.course_rad - v.course_rad)))
+            course_err = math.degrees(wrap_pi(best.course_rad - v.course_rad))
+            errs.course_deg.append(course_err)
+            if errs.last is not None and errs.last[0] == best.track_id:
+                errs.course_step_deg.append(course_err - errs.last[1])
+            errs.last = (best.track_id, course_err)
             errs.speed.append(best.speed_mps - v.speed_mps)
             if turn_start_s is not None and t1 >= turn_start_s:
                 past = abs(math.degrees(wrap_pi(best.course_rad - math.radians(turn_from_deg)))) > 45.0
@@ -194,6 +201,7 @@ def run_campaign(seeds: int = 10, tracking: TrackingConfig | None = None, radar:
                 mine.pos += theirs.pos
                 mine.course_deg += theirs.course_deg
                 mine.speed += theirs.speed
+                mine.course_step_deg += theirs.course_step_deg
             cov, elig, changes = cov + r.covered_scans, elig + r.eligible_scans, changes + r.id_changes
             if r.turn_detect_raw_s is not None:
                 det_raw.append(r.turn_detect_raw_s)
@@ -238,19 +246,24 @@ def course_figure(path, seed: int = 0, tracking: TrackingConfig | None = None) -
 
 
 def format_report(summaries: list[ScenarioSummary], false: dict) -> str:
-    lines = ["| scenario | output | pos RMSE m | course RMSE deg | course std deg | speed RMSE m/s | speed std m/s |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| scenario | output | pos RMSE m | course RMSE deg | course std deg | course jitter deg/scan "
+             "| speed RMSE m/s | speed std m/s |",
+             "|---|---|---|---|---|---|---|---|"]
     for s in summaries:
         for name, m in (("PDAF", s.raw), ("retrodicted", s.retro)):
             if m:
                 lines.append(f"| {s.name} | {name} | {m['pos_rmse_m']:.2f} | {m['course_rmse_deg']:.1f} | "
-                             f"{m['course_std_deg']:.1f} | {m['speed_rmse_mps']:.2f} | {m['speed_std_mps']:.2f} |")
-    lines += ["", "| scenario | continuity | id changes | turn detect PDAF s | turn detect retro s | course-std factor |",
-              "|---|---|---|---|---|---|"]
+                             f"{m['course_std_deg']:.1f} | {m['course_jitter_deg']:.1f} | "
+                             f"{m['speed_rmse_mps']:.2f} | {m['speed_std_mps']:.2f} |")
+    lines += ["", "| scenario | continuity | id changes | turn detect PDAF s | turn detect retro s | "
+                  "course-std factor | course-jitter factor |",
+              "|---|---|---|---|---|---|---|"]
     for s in summaries:
-        factor = s.raw.get("course_std_deg", float("nan")) / max(s.retro.get("course_std_deg", float("nan")), 1e-9)
+        nan = float("nan")
+        factor = s.raw.get("course_std_deg", nan) / max(s.retro.get("course_std_deg", nan), 1e-9)
+        jitter = s.raw.get("course_jitter_deg", nan) / max(s.retro.get("course_jitter_deg", nan), 1e-9)
         lines.append(f"| {s.name} | {s.continuity:.3f} | {s.id_changes} | {_f(s.turn_detect_raw_s)} | "
-                     f"{_f(s.turn_detect_retro_s)} | {factor:.2f} |")
+                     f"{_f(s.turn_detect_retro_s)} | {factor:.2f} | {jitter:.2f} |")
     lines += ["", f"False tracks: {false['false_tracks']} in {false['hours']:.2f} h = "
                   f"{false['false_tracks_per_hour']:.2f} per hour at clutter density {false['clutter_density_per_m2']:.1e} /m^2 "
                   f"({false['clutter_plots_per_scan']:.1f} false plots per scan within {false['max_range_m']:.0f} m)."]

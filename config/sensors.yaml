@@ -1,4 +1,12 @@
 # Sensor inputs and the simulated sensor suite.
+# inputs: companion/sensors/readers.py SensorInputConfig (what the companion listens on).
+inputs:
+  ais_udp_port: 10110           # NMEA 0183 AIVDM/AIVDO over UDP
+  ais_serial_device: null       # e.g. /dev/ttyUSB0 for a dAISy receiver
+  ais_serial_baud: 38400
+  radar_udp_port: 10120         # radar plots, JSON format of docs/tracking.md
+  arpa_udp_port: null           # NMEA TTM
+  bind_host: 0.0.0.0
 # radar_sim / ais_sim: sitl/radar_emitter.py RadarEmitterConfig, sitl/ais_emitter.py AisEmitterConfig.
 radar_sim:
   scan_period_s: 2.4            # T_r, Paper D Table 2

@@ -10,6 +10,21 @@ import select
 import socket
 import termios
 import time
+from dataclasses import dataclass
+
+from companion.config import param
+
+
+@dataclass(frozen=True)
+class SensorInputConfig:
+    """Where the companion reads its sensors (config/sensors.yaml, section ``inputs``)."""
+
+    ais_udp_port: int | None = param(10110, min=1, max=65535, doc="NMEA AIVDM over UDP (None: off)")
+    ais_serial_device: str | None = param(None, doc="AIS receiver serial port, e.g. /dev/ttyUSB0 (None: off)")
+    ais_serial_baud: int = param(38400, choices=(4800, 9600, 19200, 38400, 57600, 115200))
+    radar_udp_port: int | None = param(10120, min=1, max=65535, doc="radar plot JSON datagrams (None: off)")
+    arpa_udp_port: int | None = param(None, min=1, max=65535, doc="ARPA TTM sentences over UDP (None: off)")
+    bind_host: str = param("0.0.0.0")
 
 
 class UdpLineReader:

@@ -115,6 +115,9 @@ def test_shadowing_polar_noise_and_shipped_config():
     cfg = load(CONFIG_DIR / "sensors.yaml", RadarEmitterConfig, section="radar_sim")
     assert cfg == RadarEmitterConfig()  # the shipped file states the defaults (Paper D r, T)
     assert load(CONFIG_DIR / "sensors.yaml", AisEmitterConfig, section="ais_sim") == AisEmitterConfig()
+    from companion.sensors.readers import SensorInputConfig
+
+    assert load(CONFIG_DIR / "sensors.yaml", SensorInputConfig, section="inputs") == SensorInputConfig()
     tcfg = load_tracking_config()
     assert (tcfg.ncv.process_noise_std_mps2, tcfg.ncv.measurement_noise_std_m, tcfg.ncv.scan_period_s,
             tcfg.retrodiction.window_scans) == (0.5, 6.86, 2.4, 5)

@@ -109,10 +109,15 @@ class RunLog:
                                power="tau_m" if course else "U|n|n")
 
 
-def boat_config(base: BoatConfig, sea: str, delay_s: float | None) -> BoatConfig:
-    """The SITL boat with the sea state set and, if given, the control delay overridden."""
+def boat_config(base: BoatConfig, sea: str, delay_s: float | None = None,
+                throttle_lag_s: float | None = None) -> BoatConfig:
+    """The SITL boat with the sea state set and, if given, control delay / throttle lag overridden."""
     env = dataclasses.replace(base.environment, sea_state=sea)
-    act = base.actuators if delay_s is None else dataclasses.replace(base.actuators, control_delay_s=delay_s)
+    act = base.actuators
+    if delay_s is not None:
+        act = dataclasses.replace(act, control_delay_s=delay_s)
+    if throttle_lag_s is not None:
+        act = dataclasses.replace(act, throttle_time_constant_s=throttle_lag_s)
     return dataclasses.replace(base, environment=env, actuators=act)
 
 
@@ -122,10 +127,10 @@ def _vessel_state(boat: Boat) -> VesselState:
 
 
 def run_profile(profile: Profile, law: str, sea: str, model: VesselModel, cfg: ControlConfig,
-                base_boat: BoatConfig, *, delay_s: float | None = None, seed: int = 1, preroll_s: float = 30.0,
-                duration_s: float | None = None) -> RunLog:
+                base_boat: BoatConfig, *, delay_s: float | None = None, throttle_lag_s: float | None = None,
+                seed: int = 1, preroll_s: float = 30.0, duration_s: float | None = None) -> RunLog:
     """One lock-step run of ``law`` on ``profile`` (pre-roll on the first setpoint is not logged)."""
-    bcfg = boat_config(base_boat, sea, delay_s)
+    bcfg = boat_config(base_boat, sea, delay_s, throttle_lag_s)
     dt = cfg.period_s
     first = profile.setpoint(0.0)
     boat = Boat(bcfg, rng=np.random.default_rng(seed), speed_mps=first.speed_mps)
@@ -248,10 +253,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--vessel", default=None, help="vessel model file (default: the config's vessel_file)")
     parser.add_argument("--boat-config", default=None, help="SITL boat config (default config/sitl_boat.yaml)")
     parser.add_argument("--delay-s", type=float, default=None, help="override the SITL control delay")
-    parser.add_argument("--delays", type=float, nargs="*", default=[0.0, 0.1, 0.2, 0.3],
+    parser.add_argument("--delays", type=float, nargs="*", default=[0.0, 0.1, 0.2, 0.3, 0.5, 0.8],
                         help="delays of the FBL vs FF-FB delay study (empty: skip)")
     parser.add_argument("--seed", type=int, default=1, help="seed of the sea-state forces and sensor noise")
     parser.add_argument("--no-plots", action="store_true", help="do not write plots")
+    parser.add_argument("--duration-s", type=float, default=None, help="cut every profile short (smoke runs)")
 
 
 def main(args) -> int:
@@ -275,7 +281,8 @@ def main(args) -> int:
         for sea in seas:
             runs = []
             for law in (lw for lw in prof.laws if lw in laws):
-                run = run_profile(prof, law, sea, model, cfg, base_boat, delay_s=args.delay_s, seed=args.seed)
+                run = run_profile(prof, law, sea, model, cfg, base_boat, delay_s=args.delay_s, seed=args.seed,
+                                  duration_s=args.duration_s)
                 results[(key, law, sea)] = run.metrics(cfg, prof)
                 runs.append(run)
             if runs and not args.no_plots:
@@ -290,7 +297,7 @@ def main(args) -> int:
     if e_tests:
         text += ["## Paper E Table 2 (absolute)\n", table_paper_e(results, e_tests, seas), ""]
     if args.delays and {"FBL", "FF-FB"} <= set(laws):
-        text += ["## Control-delay study: Paper B test 1, slight sea (absolute IAE, IADC)\n",
+        text += ["## Control-delay study: Paper B test 1, slight sea (absolute metrics)\n",
                  delay_study(model, cfg, base_boat, args.delays, args.seed), ""]
     report = "\n".join(text)
     print(report)
@@ -302,17 +309,22 @@ def main(args) -> int:
 
 def delay_study(model: VesselModel, cfg: ControlConfig, base_boat: BoatConfig, delays: list[float],
                 seed: int) -> str:
-    """IAE and IADC of FBL and FF-FB on Paper B test 1 (slight sea) as the control delay grows."""
+    """FBL vs FF-FB on Paper B test 1 (slight sea) as the control delay grows; first row with a
+    near-ideal throttle (lag 0.05 s instead of the SITL's) and no delay."""
     prof = PROFILES["B1"]
-    lines = ["| delay [s] | FF-FB IAE | FBL IAE | FF-FB IADC | FBL IADC | FBL max abs(r - r_d) [rad/s] |",
-             "|---|---|---|---|---|---|"]
-    for d in delays:
-        m, err = {}, 0.0
+    lag = base_boat.actuators.throttle_time_constant_s
+    lines = ["| control delay [s] | throttle lag [s] | FF-FB IAE | FBL IAE | FBL / FF-FB IAE | FF-FB IADC | FBL IADC "
+             "| FBL std(U - U_d) [m/s] |", "|---|---|---|---|---|---|---|---|"]
+    cases = [(0.0, 0.05)] + [(d, None) for d in delays]
+    for d, lag_override in cases:
+        m, spread = {}, 0.0
         for law in ("FF-FB", "FBL"):
-            run = run_profile(prof, law, "slight", model, cfg, base_boat, delay_s=d, seed=seed)
+            run = run_profile(prof, law, "slight", model, cfg, base_boat, delay_s=d, throttle_lag_s=lag_override,
+                              seed=seed)
             m[law] = run.metrics(cfg, prof)
             if law == "FBL":
-                err = float(np.max(np.abs(run.yaw_rate - run.yaw_rate_d)))
-        lines.append(f"| {d:.2f} | {m['FF-FB'].iae:.3g} | {m['FBL'].iae:.3g} | {m['FF-FB'].iadc:.3g} | "
-                     f"{m['FBL'].iadc:.3g} | {err:.3f} |")
+                spread = float(np.std(run.speed - run.speed_d))
+        lines.append(f"| {d:.2f} | {lag if lag_override is None else lag_override:.2f} | {m['FF-FB'].iae:.3g} | "
+                     f"{m['FBL'].iae:.3g} | {m['FBL'].iae / m['FF-FB'].iae:.2f} | {m['FF-FB'].iadc:.3g} | "
+                     f"{m['FBL'].iadc:.3g} | {spread:.2f} |")
     return "\n".join(lines)

@@ -86,6 +86,20 @@ class ModelTerms:
         return float(s[0]), float(s[1])
 
 
+class LawBase:
+    """What every law holds: its name (checked), gains, saturation elements and the model terms."""
+
+    LAWS: tuple[str, ...] = ()
+
+    def __init__(self, model: VesselModel, law: str, gains, saturation: Saturation | None = None):
+        if law not in self.LAWS:
+            raise ValueError(f"unknown law {law!r} for {type(self).__name__}; expected one of {self.LAWS}")
+        self.law = law
+        self.gains = gains
+        self.saturation = saturation or Saturation()
+        self.terms = ModelTerms(model)
+
+
 def compose(sat: Saturation, integ: IntegratorState, feedforward: tuple[float, float] | None,
             proportional: tuple[float, float], ki: tuple[float, float], error_i: tuple[float, float],
             dt_s: float) -> ControlStep:

@@ -18,7 +18,7 @@ from companion.config import param
 from companion.control.core import (
     ControlStep,
     IntegratorState,
-    ModelTerms,
+    LawBase,
     Saturation,
     check_finite,
     compose,
@@ -42,16 +42,13 @@ class CourseGains:
     ki_chi: float = param(0.015, min=0.0, max=10.0, doc="k_ichi")
 
 
-class SpeedCourseController:
+class SpeedCourseController(LawBase):
     """FF-FB-C or FB-C, pure: ``step`` maps (integrator, U, r, chi, reference, dt) to a command."""
 
+    LAWS = COURSE_LAWS
+
     def __init__(self, model: VesselModel, law: CourseLaw, gains: CourseGains, saturation: Saturation | None = None):
-        if law not in COURSE_LAWS:
-            raise ValueError(f"unknown speed/course law {law!r}; expected one of {COURSE_LAWS}")
-        self.law = law
-        self.gains = gains
-        self.saturation = saturation or Saturation()
-        self.terms = ModelTerms(model)
+        super().__init__(model, law, gains, saturation)
         self._feedforward = law == "FF-FB-C"
 
     def step(self, integ: IntegratorState, speed_mps: float, yaw_rate_rps: float, course_rad: float,

@@ -19,7 +19,7 @@ from companion.config import param
 from companion.control.core import (
     ControlStep,
     IntegratorState,
-    ModelTerms,
+    LawBase,
     Saturation,
     check_finite,
     compose,
@@ -50,16 +50,13 @@ class RateReference:
     yaw_accel_rps2: float
 
 
-class SpeedYawRateController:
+class SpeedYawRateController(LawBase):
     """One of the four laws of Paper B, pure: ``step`` maps (integrator, x, reference, dt) to a command."""
 
+    LAWS = YAW_RATE_LAWS
+
     def __init__(self, model: VesselModel, law: YawRateLaw, gains: PIGains, saturation: Saturation | None = None):
-        if law not in YAW_RATE_LAWS:
-            raise ValueError(f"unknown speed/yaw-rate law {law!r}; expected one of {YAW_RATE_LAWS}")
-        self.law = law
-        self.gains = gains
-        self.saturation = saturation or Saturation()
-        self.terms = ModelTerms(model)
+        super().__init__(model, law, gains, saturation)
         self._feedforward = law != "FB"
         self._feedback = law != "FF"
 

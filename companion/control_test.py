@@ -299,6 +299,9 @@ def main(args) -> int:
     if args.delays and {"FBL", "FF-FB"} <= set(laws):
         text += ["## Control-delay study: Paper B test 1, slight sea (absolute metrics)\n",
                  delay_study(model, cfg, base_boat, args.delays, args.seed), ""]
+    if args.delays and {"FBL", "FF-FB"} <= set(laws):
+        text += ["## Same study with the 2DOF model itself as the plant (exact model, no bias, no noise)\n",
+                 model_delay_study(model, cfg, args.delays), ""]
     report = "\n".join(text)
     print(report)
     (out / "tables.md").write_text(report + "\n")
@@ -327,4 +330,47 @@ def delay_study(model: VesselModel, cfg: ControlConfig, base_boat: BoatConfig, d
         lines.append(f"| {d:.2f} | {lag if lag_override is None else lag_override:.2f} | {m['FF-FB'].iae:.3g} | "
                      f"{m['FBL'].iae:.3g} | {m['FBL'].iae / m['FF-FB'].iae:.2f} | {m['FF-FB'].iadc:.3g} | "
                      f"{m['FBL'].iadc:.3g} | {spread:.2f} |")
+    return "\n".join(lines)
+
+
+def run_on_model(profile: Profile, law: str, model: VesselModel, cfg: ControlConfig, delay_s: float,
+                 substep_s: float = 0.01, preroll_s: float = 30.0) -> RunLog:
+    """``profile`` with the 2DOF model itself as the plant (Euler, ``substep_s``), commands delayed by ``delay_s``."""
+    dt = cfg.period_s
+    sub = int(round(dt / substep_s))
+    first = profile.setpoint(0.0)
+    x = np.array([first.speed_mps, 0.0])
+    chi = 0.0
+    ctrl = VesselController(model, cfg, law=law, sea_state="calm")
+    state = ctrl.initial_state(VesselState(0.0, 0.0, 0.0, x[0], chi, chi, 0.0))
+    queue = [np.array(model.damping(x)) * (1.0, 0.0)] * (int(round(delay_s / substep_s)) + 1)
+    n_pre, n = int(round(preroll_s / dt)), int(round(profile.duration_s / dt))
+    log = np.empty((n, 9))
+    for k in range(-n_pre, n):
+        vs = VesselState(k * dt, 0.0, 0.0, float(x[0]), chi, chi, float(x[1]))
+        out = ctrl.step_setpoint(state, vs, profile.setpoint(max(k, 0) * dt), dt)
+        state = out.state
+        tau = np.array([out.command.throttle, out.command.rudder])
+        if k >= 0:
+            ref = out.reference
+            log[k] = (k * dt, x[0], ref.speed_mps, x[1], ref.course_rate_rps, chi, ref.course_rad, tau[0], tau[1])
+        for _ in range(sub):
+            queue.append(tau)
+            applied = queue.pop(0)
+            x = model.clamp_to_domain(x + substep_s * model.acceleration(x, applied))
+            chi = float((chi + substep_s * x[1] + math.pi) % (2 * math.pi) - math.pi)
+    return RunLog(law, profile.key, "model", delay_s, *log.T)
+
+
+def model_delay_study(model: VesselModel, cfg: ControlConfig, delays: list[float]) -> str:
+    """FBL vs FF-FB on Paper B test 1 with the exact 2DOF model as plant, as the delay grows."""
+    prof = PROFILES["B1"]
+    lines = ["| control delay [s] | FF-FB IAE | FBL IAE | FBL / FF-FB IAE | FBL std(U - U_d) [m/s] |",
+             "|---|---|---|---|---|"]
+    for d in delays:
+        m = {law: run_on_model(prof, law, model, cfg, d) for law in ("FF-FB", "FBL")}
+        met = {law: run.metrics(cfg, prof) for law, run in m.items()}
+        spread = float(np.std(m["FBL"].speed - m["FBL"].speed_d))
+        lines.append(f"| {d:.2f} | {met['FF-FB'].iae:.3g} | {met['FBL'].iae:.3g} | "
+                     f"{met['FBL'].iae / met['FF-FB'].iae:.2f} | {spread:.2f} |")
     return "\n".join(lines)

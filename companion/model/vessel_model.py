@@ -83,12 +83,18 @@ class TermParams:
 @dataclass(frozen=True)
 class ValidDomain:
     """Where the fit is trusted: U in [u_min, u_max], |r| <= r_max_rps, and the
-    steady-state envelope |r| <= r_env(U), a polynomial in U (highest power first)."""
+    steady-state envelope |r| <= r_env(U), a polynomial in U (highest power first).
+
+    ``u_min_of_r_poly``/``u_max_of_r_poly`` (optional, highest power first) are
+    U_min(r), U_max(r) of the feasible steady-state set V_s of Paper C eq. (3)
+    with r limits +-r_max_rps; see companion.model.steady_state."""
 
     u_min_mps: float = 0.0
     u_max_mps: float = 18.0
     r_max_rps: float = 0.35
     r_envelope_poly: tuple[float, ...] = ()
+    u_min_of_r_poly: tuple[float, ...] = ()
+    u_max_of_r_poly: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)

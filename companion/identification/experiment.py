@@ -1,0 +1,350 @@
+"""Identification experiment (Paper B Sec. 3.2): schedule, vessel interfaces and the runner.
+
+The schedule is a series of staircases: throttle 0 -> 1 -> 0 in steps of 0.1
+for each of a series of fixed rudders, and rudder 0 -> 1 -> 0 for each of a
+series of fixed throttles; positive rudder only (yaw symmetry is assumed),
+forward gear only. Each step is held until the response is settled and then
+for at least one full turn (or, straight ahead, for an averaging time).
+
+The runner executes it against a :class:`Vessel`: the bundled SITL boat in
+lock-step (:class:`SitlVessel`, default) or a MAVLink vessel through the link
+layer (:class:`LinkVessel`). Safety: an area radius around the start point
+(a segment that reaches it is cut, recorded as ``area_limit``, the boat turns
+back, re-settles on the previous input and the step is repeated) and a speed
+limit (the experiment stops with throttle 0).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from companion.config import param
+from companion.geo import wrap_pi
+from companion.identification.steady import SteadyCriteria, averaging_done, trend_free
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """Grid and safety limits of the step experiments."""
+
+    throttle_step: float = param(0.1, min=0.01, max=1.0, doc="staircase step of tau_m (Paper B: 0.1)")
+    rudder_step: float = param(0.1, min=0.01, max=1.0, doc="staircase step of tau_delta (Paper B: 0.1)")
+    throttle_staircase_rudders: tuple[float, ...] = param((0.0, 0.2, 0.4, 0.6, 0.8, 1.0), min=0.0, max=1.0,
+                                                          doc="fixed rudders of the throttle staircases")
+    rudder_staircase_throttles: tuple[float, ...] = param((0.2, 0.4, 0.6, 0.8, 1.0), min=0.0, max=1.0,
+                                                          doc="fixed throttles of the rudder staircases")
+    throttle_max: float = param(1.0, min=0.05, max=1.0, doc="top of the throttle staircases")
+    sample_period_s: float = param(0.1, min=0.01, max=1.0, doc="telemetry period (lock-step step)")
+    max_dwell_s: float = param(420.0, min=10.0, doc="a step not settled and averaged by then is 'never_settled'")
+    rest_dwell_s: float = param(30.0, min=0.0, doc="hold at throttle 0 (a rest, not a steady state)")
+    area_radius_m: float = param(2500.0, min=50.0, doc="safety area around the start point")
+    straight_clearance_m: float = param(1500.0, min=0.0, doc="turn back before a straight step if less room ahead")
+    max_speed_mps: float = param(25.0, min=0.5, doc="stop the experiment above this SOG")
+    reposition_throttle: float = param(0.4, min=0.05, max=1.0, doc="throttle while turning back")
+    max_retries: int = param(2, min=0, doc="repeats of a step cut short by the area limit")
+    criteria: SteadyCriteria = param(default_factory=SteadyCriteria)
+
+
+@dataclass(frozen=True)
+class Step:
+    """One scheduled input: ``kind`` is 'throttle' or 'rudder' (the stepped channel) or 'rest'."""
+
+    staircase: int
+    kind: str
+    throttle: float
+    rudder: float
+
+
+def _staircase(top: float, step: float) -> list[float]:
+    n = int(round(top / step))
+    up = [min(top, round(i * step, 10)) for i in range(n + 1)]
+    return up + up[-2::-1]
+
+
+def build_schedule(cfg: ExperimentConfig) -> tuple[Step, ...]:
+    """The staircases of Paper B Sec. 3.2 in execution order."""
+    steps: list[Step] = []
+    k = 0
+    for rudder in cfg.throttle_staircase_rudders:
+        for thr in _staircase(cfg.throttle_max, cfg.throttle_step):
+            steps.append(Step(k, "rest" if thr == 0 else "throttle", thr, rudder))
+        k += 1
+    for thr in cfg.rudder_staircase_throttles:
+        for rud in _staircase(1.0, cfg.rudder_step):
+            steps.append(Step(k, "rudder", thr, rud))
+        k += 1
+    return tuple(steps)
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One telemetry sample as the identification needs it (NED, SI, radians)."""
+
+    time_s: float
+    north_m: float
+    east_m: float
+    sog_mps: float
+    heading_rad: float
+    yaw_rate_rps: float
+
+
+class Vessel(Protocol):
+    """What the runner needs from a vessel: send an input, get the next telemetry sample."""
+
+    def command(self, throttle: float, rudder: float) -> None: ...
+
+    def next_sample(self) -> Sample | None:
+        """Advance to the next telemetry sample (lock-step: step the plant; live: wait for it).
+        None if no sample arrived in its period (a dropped sample)."""
+        ...
+
+
+class SitlVessel:
+    """The bundled SITL boat in-process, in lock-step: each sample advances it by the sample period."""
+
+    def __init__(self, boat, sample_period_s: float = 0.1):
+        self.boat = boat
+        self.period_s = sample_period_s
+
+    @classmethod
+    def create(cls, boat_config=None, seed: int = 1, sample_period_s: float = 0.1) -> SitlVessel:
+        from sitl.boat import Boat  # the simulator is an edge; imported only when used
+
+        return cls(Boat(boat_config, rng=np.random.default_rng(seed)), sample_period_s)
+
+    def command(self, throttle: float, rudder: float) -> None:
+        self.boat.command(throttle, rudder)
+
+    def next_sample(self) -> Sample:
+        self.boat.step(self.period_s)
+        s = self.boat.sense()
+        return Sample(s.time_s, s.north_m, s.east_m, math.hypot(s.v_north_mps, s.v_east_mps), s.heading_rad,
+                      s.yaw_rate_rps)
+
+
+class LinkVessel:
+    """A vessel over MAVLink through the link layer's direct actuator output (companion.link).
+
+    Minimal protocol expected from ``link`` (until companion.link lands):
+    ``link.send_actuators(throttle, rudder)`` sends the normalised command
+    (tau_m in [0, 1], tau_delta in [-1, 1]) to the autopilot, and
+    ``link.wait_state(timeout_s) -> VesselState | None`` returns the next
+    fresh companion.state.VesselState (None on timeout).
+    """
+
+    def __init__(self, link, sample_period_s: float = 0.1):
+        self.link = link
+        self.period_s = sample_period_s
+
+    def command(self, throttle: float, rudder: float) -> None:
+        self.link.send_actuators(throttle, rudder)
+
+    def next_sample(self) -> Sample | None:
+        st = self.link.wait_state(timeout_s=self.period_s * 5)
+        if st is None or not st.is_finite():
+            return None
+        return Sample(st.time_s, st.north_m, st.east_m, st.sog_mps, st.heading_rad, st.yaw_rate_rps)
+
+
+@dataclass
+class SegmentRecord:
+    """What happened while one input was held. ``status``: ok, never_settled, area_limit, max_speed, rest.
+
+    ``clean_step``: the segment starts right after the previous segment ended
+    settled on the previous input, so its transient is a clean step (usable for
+    inertia); false after a reposition.
+    """
+
+    index: int
+    step_index: int
+    staircase: int
+    kind: str
+    throttle: float
+    rudder: float
+    t_start_s: float
+    t_end_s: float = math.nan
+    status: str = "running"
+    settled_at_s: float | None = None
+    clean_step: bool = False
+    note: str = ""
+
+
+@dataclass
+class ExperimentLog:
+    """The recorded experiment: time series (segment -1: repositioning) and the segment records."""
+
+    time_s: list[float] = field(default_factory=list)
+    north_m: list[float] = field(default_factory=list)
+    east_m: list[float] = field(default_factory=list)
+    sog_mps: list[float] = field(default_factory=list)
+    heading_rad: list[float] = field(default_factory=list)
+    yaw_rate_rps: list[float] = field(default_factory=list)
+    throttle: list[float] = field(default_factory=list)
+    rudder: list[float] = field(default_factory=list)
+    segment: list[int] = field(default_factory=list)
+    segments: list[SegmentRecord] = field(default_factory=list)
+    aborted: str = ""
+
+    def append(self, s: Sample, throttle: float, rudder: float, segment: int) -> None:
+        for name, v in (("time_s", s.time_s), ("north_m", s.north_m), ("east_m", s.east_m), ("sog_mps", s.sog_mps),
+                        ("heading_rad", s.heading_rad), ("yaw_rate_rps", s.yaw_rate_rps), ("throttle", throttle),
+                        ("rudder", rudder), ("segment", segment)):
+            getattr(self, name).append(v)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        names = ("time_s", "north_m", "east_m", "sog_mps", "heading_rad", "yaw_rate_rps", "throttle", "rudder",
+                 "segment")
+        return {n: np.asarray(getattr(self, n), dtype=int if n == "segment" else float) for n in names}
+
+
+class ExperimentRunner:
+    """Executes a schedule on a :class:`Vessel` with the safety limits of :class:`ExperimentConfig`."""
+
+    def __init__(self, vessel: Vessel, cfg: ExperimentConfig):
+        self.vessel = vessel
+        self.cfg = cfg
+        self.log = ExperimentLog()
+        self._cmd = (0.0, 0.0)
+        self._origin: tuple[float, float] | None = None
+        self._last: Sample | None = None
+
+    # -- plumbing --------------------------------------------------------
+    def _send(self, throttle: float, rudder: float) -> None:
+        self._cmd = (throttle, rudder)
+        self.vessel.command(throttle, rudder)
+
+    def _sample(self, segment: int) -> Sample | None:
+        s = self.vessel.next_sample()
+        if s is None:
+            return None
+        if self._origin is None:
+            self._origin = (s.north_m, s.east_m)
+        self._last = s
+        self.log.append(s, *self._cmd, segment)
+        return s
+
+    def _distance(self, s: Sample) -> float:
+        assert self._origin is not None
+        return math.hypot(s.north_m - self._origin[0], s.east_m - self._origin[1])
+
+    def _room_ahead_m(self, s: Sample) -> float:
+        """Distance along the heading to the area boundary."""
+        assert self._origin is not None
+        dn, de = s.north_m - self._origin[0], s.east_m - self._origin[1]
+        c, si = math.cos(s.heading_rad), math.sin(s.heading_rad)
+        proj = dn * c + de * si
+        r2 = self.cfg.area_radius_m ** 2 - (dn * dn + de * de - proj * proj)
+        return max(0.0, -proj + math.sqrt(max(r2, 0.0)))
+
+    # -- the experiment ----------------------------------------------------
+    def run(self, schedule: tuple[Step, ...]) -> ExperimentLog:
+        """Run the whole schedule; returns the log (also ``self.log``). Stops early on the speed limit."""
+        if self._sample(-1) is None:
+            raise RuntimeError("no telemetry from the vessel")
+        prev: Step | None = None
+        prev_settled = False
+        for i, step in enumerate(schedule):
+            straight = step.rudder == 0.0 and step.kind != "rest"
+            if straight and self._last is not None and self._room_ahead_m(self._last) < self.cfg.straight_clearance_m:
+                if not self._reposition():
+                    return self.log
+                prev_settled = self._resettle(prev, i) if prev is not None else False
+            for attempt in range(self.cfg.max_retries + 1):
+                rec = self._hold(step, i, clean=prev_settled)
+                if rec.status == "max_speed":
+                    return self.log
+                if rec.status != "area_limit":
+                    break
+                rec.note = f"cut short by the area limit (attempt {attempt + 1})"
+                if not self._reposition():
+                    return self.log
+                prev_settled = self._resettle(prev, i) if prev is not None else False
+            prev, prev_settled = step, rec.status in ("ok", "rest")
+        self._send(0.0, 0.0)
+        return self.log
+
+    def _hold(self, step: Step, step_index: int, clean: bool, settle_only: bool = False,
+              kind: str | None = None) -> SegmentRecord:
+        cfg, crit = self.cfg, self.cfg.criteria
+        self._send(step.throttle, step.rudder)
+        assert self._last is not None
+        rec = SegmentRecord(len(self.log.segments), step_index, step.staircase, kind or step.kind, step.throttle,
+                            step.rudder, self._last.time_s, clean_step=clean)
+        self.log.segments.append(rec)
+        t: list[float] = []
+        u: list[float] = []
+        r: list[float] = []
+        psi: list[float] = []
+        settled_idx: int | None = None
+        n_check = max(1, int(round(1.0 / cfg.sample_period_s)))
+        while True:
+            s = self._sample(rec.index)
+            if s is None:
+                continue
+            t.append(s.time_s)
+            u.append(s.sog_mps)
+            r.append(s.yaw_rate_rps)
+            psi.append(s.heading_rad if not psi else psi[-1] + wrap_pi(s.heading_rad - psi[-1]))
+            elapsed = s.time_s - rec.t_start_s
+            if s.sog_mps > cfg.max_speed_mps:
+                self._send(0.0, 0.0)
+                rec.status, self.log.aborted = "max_speed", f"SOG {s.sog_mps:.2f} m/s above the limit at t={s.time_s:.1f}"
+                break
+            if self._distance(s) > cfg.area_radius_m:
+                rec.status = "area_limit"
+                break
+            if step.kind == "rest" and not settle_only:
+                if elapsed >= cfg.rest_dwell_s:
+                    rec.status = "rest"
+                    break
+                continue
+            if settled_idx is None and len(t) % n_check == 0 and trend_free(np.array(t), np.array(u), np.array(r), crit):
+                settled_idx = int(np.searchsorted(t, t[-1] - crit.window_s))
+                rec.settled_at_s = t[settled_idx]
+            if settled_idx is not None and (settle_only or averaging_done(
+                    np.array(t[settled_idx:]), np.array(psi[settled_idx:]), np.array(r[settled_idx:]), crit)):
+                rec.status = "ok"
+                break
+            if elapsed > cfg.max_dwell_s:
+                rec.status = "never_settled"
+                break
+        rec.t_end_s = t[-1] if t else rec.t_start_s
+        return rec
+
+    def _reposition(self) -> bool:
+        """Turn back towards the start point (positive rudder) until heading within 20 deg of it, then run
+        straight in until within half the area radius."""
+        assert self._last is not None and self._origin is not None
+        self._send(min(self._cmd[0], self.cfg.reposition_throttle) or self.cfg.reposition_throttle, 1.0)
+        t0 = self._last.time_s
+        while True:
+            s = self._sample(-1)
+            if s is None:
+                continue
+            if s.sog_mps > self.cfg.max_speed_mps:
+                self._send(0.0, 0.0)
+                self.log.aborted = f"SOG {s.sog_mps:.2f} m/s above the limit while repositioning"
+                return False
+            bearing = math.atan2(self._origin[1] - s.east_m, self._origin[0] - s.north_m)
+            if self._cmd[1] != 0.0 and abs(wrap_pi(bearing - s.heading_rad)) < math.radians(20):
+                self._send(self._cmd[0], 0.0)  # heading home: run straight back in
+            if self._cmd[1] == 0.0 and self._distance(s) < 0.5 * self.cfg.area_radius_m:
+                return True
+            if s.time_s - t0 > self.cfg.max_dwell_s:
+                self._send(0.0, 0.0)
+                self.log.aborted = "could not turn back towards the area centre"
+                return False
+
+    def _resettle(self, prev: Step, step_index: int) -> bool:
+        """Hold the previous input until settled (no averaging), so the next step is clean."""
+        rec = self._hold(prev, step_index, clean=False, settle_only=True, kind="resettle")
+        return rec.status == "ok"
+
+
+def run_experiment(vessel: Vessel, cfg: ExperimentConfig, schedule: tuple[Step, ...] | None = None) -> ExperimentLog:
+    """Build the schedule (unless given) and run it."""
+    return ExperimentRunner(vessel, cfg).run(schedule if schedule is not None else build_schedule(cfg))

@@ -30,7 +30,6 @@ from companion.config import param
 from companion.identification.experiment import ExperimentLog, SegmentRecord
 from companion.identification.steady import SteadyCriteria, averaging_done, trend_free
 
-
 #: Fraction of the required averaging the offline check accepts (it finds the settling point a bit later).
 OFFLINE_SLACK = 0.9
 

@@ -43,10 +43,13 @@ class ExtractionConfig:
     weight_turn: float = param(1.0, min=0.0, doc="weight of a steady state averaged over a full turn")
     weight_straight: float = param(0.5, min=0.0, doc="weight of a straight steady state (no turn to average out "
                                                      "disturbances)")
+    weight_low_speed: float = param(0.1, min=0.0, doc="weight of a steady state below low_speed_mps")
+    low_speed_mps: float = param(0.0, min=0.0, doc="below this SOG (displacement region) steady states get "
+                                                   "weight_low_speed; 0 disables")
     inertia_grid: tuple[float, float, int] = param((1e-3, 1e4, 300), doc="log grid (min, max, n) of inertias")
     min_step_du_mps: float = param(0.2, min=0.0, doc="smallest SOG change of a usable throttle step")
     min_step_dr_rps: float = param(0.004, min=0.0, doc="smallest yaw-rate change of a usable rudder step")
-    max_step_fit_error: float = param(0.2, min=0.0, doc="largest RMS error of eq. 6, relative to the step size")
+    max_step_fit_error: float = param(0.4, min=0.0, doc="largest RMS error of eq. 6, relative to the step size")
     drift_factor: float = param(2.0, min=0.0, doc="allowed linear drift over the averaging part, in tolerances")
 
 
@@ -282,6 +285,9 @@ class DataSet:
 def damping_set(points: list[SteadyPoint], crit: SteadyCriteria, cfg: ExtractionConfig) -> DataSet:
     """D_sigma preprocessed: saturation cut, r = 0 at tau_delta = 0, mirrored, weighted, grouped by tau.
 
+    Weights (Paper B Fig. 8 shows W = 1, 0.5, 0.1 without saying which is which; our choice):
+    1 for a full-turn average, 0.5 for a straight one, 0.1 below ``low_speed_mps``.
+
     y = [sigma_U, sigma_r] = tau (eq. 5). A group holds the steady states with
     the same |tau| (up and down staircases, and the mirror images).
     """
@@ -295,6 +301,8 @@ def damping_set(points: list[SteadyPoint], crit: SteadyCriteria, cfg: Extraction
             r = 0.0
         g = keys.setdefault((round(p.tau[0], 6), round(abs(p.tau[1]), 6)), len(keys))
         w = cfg.weight_turn if abs(r) >= crit.r_turn_min_rps else cfg.weight_straight
+        if u < cfg.low_speed_mps:
+            w = cfg.weight_low_speed
         xs.append((u, r))
         ys.append(p.tau)
         ws.append(w)

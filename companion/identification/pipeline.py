@@ -5,7 +5,6 @@ Pure apart from the vessels it is handed (the CLI does the files).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -48,10 +47,8 @@ class SitlRunConfig:
 class CharacterisationConfig:
     """Grid of inputs at which the plant's steady (U, r) is compared with the model's (sigma(x) = tau)."""
 
-    throttles: tuple[float, ...] = param((0.2, 0.3, 0.4, 0.5, 0.6), min=0.0, max=1.0)
+    throttles: tuple[float, ...] = param((0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0), min=0.0, max=1.0)
     rudders: tuple[float, ...] = param((0.0, 0.25, 0.5, 0.75, 1.0), min=-1.0, max=1.0)
-    hold_s: float = param(150.0, min=10.0, doc="hold per input before averaging")
-    average_s: float = param(60.0, min=1.0, doc="averaging time at the end of the hold")
     tol_u_mps: float = param(0.3, min=0.0, doc="stated tolerance on steady U")
     tol_u_rel: float = param(0.03, min=0.0, doc="plus this fraction of U")
     tol_r_rps: float = param(0.01, min=0.0, doc="stated tolerance on steady r")
@@ -128,38 +125,23 @@ class Characterisation:
     plant_x: np.ndarray  # (N, 2)
     model_x: np.ndarray  # (N, 2), nan where the model has no steady state in its domain
     within: np.ndarray  # (N,) bool: inside the stated tolerance
-    in_domain: np.ndarray  # (N,) bool: plant steady state inside the model's valid domain
-
-
-def characterise_plant(make_vessel: Callable[[], Vessel], cfg: CharacterisationConfig) -> tuple[np.ndarray, np.ndarray]:
-    """Steady (U, r) of the plant at each (throttle, rudder) of the grid, each from rest on a fresh vessel."""
-    taus, xs = [], []
-    for thr in cfg.throttles:
-        for rud in cfg.rudders:
-            v = make_vessel()
-            v.command(thr, rud)
-            t0, buf = None, []
-            while True:
-                s = v.next_sample()
-                if s is None:
-                    continue
-                t0 = s.time_s if t0 is None else t0
-                if s.time_s - t0 >= cfg.hold_s - cfg.average_s:
-                    buf.append((s.sog_mps, s.yaw_rate_rps))
-                if s.time_s - t0 >= cfg.hold_s:
-                    break
-            taus.append((thr, rud))
-            xs.append(np.mean(buf, axis=0))
-    return np.array(taus), np.array(xs)
+    in_domain: np.ndarray  # (N,) bool: plant steady state inside the model's domain box
 
 
 def compare_characterisation(model: VesselModel, tau: np.ndarray, plant_x: np.ndarray,
                              cfg: CharacterisationConfig) -> Characterisation:
+    """The model's steady states sigma(x) = tau (solved from the plant's) against the plant's.
+
+    A model solution counts if it converged inside the domain box (the r envelope is
+    itself fitted to these boundary points, so it is not used to judge them)."""
     sol = solve_steady_state(model, tau, x_guess=plant_x)
-    mx = np.where(sol.ok[:, None], sol.x, np.nan)
+    in_box = np.all(np.isclose(model.clamp_to_domain(sol.x), sol.x), axis=-1)
+    good = sol.converged & in_box
+    mx = np.where(good[:, None], sol.x, np.nan)
     err = np.abs(mx - plant_x)
     within = (err[:, 0] <= cfg.tol_u_mps + cfg.tol_u_rel * plant_x[:, 0]) & (err[:, 1] <= cfg.tol_r_rps)
-    return Characterisation(tau, plant_x, mx, within & sol.ok, model.in_domain(plant_x))
+    in_dom = np.all(np.isclose(model.clamp_to_domain(plant_x), plant_x), axis=-1)
+    return Characterisation(tau, plant_x, mx, within & good, in_dom)
 
 
 def validation_summary(model_res: ValidationResult, linear_res: ValidationResult) -> dict[str, float]:

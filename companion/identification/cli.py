@@ -1,0 +1,171 @@
+"""``companion identify``: run the Paper B step experiments, fit the model, write the vessel file.
+
+    companion identify --sitl --out config/vessels/sitl_boat.yaml --plots docs/figures/identification
+
+Default vessel: the bundled SITL boat in-process, in lock-step. ``--mavlink``
+would drive a real boat through companion.link (see docs/identification.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from companion.config import CONFIG_DIR, ConfigError, from_mapping, load, to_mapping
+from companion.identification import plots
+from companion.identification.experiment import SitlVessel
+from companion.identification.pipeline import (
+    IdentificationConfig,
+    compare_characterisation,
+    run_and_fit,
+    validate_both,
+    validation_summary,
+    vessel_document,
+)
+from companion.identification.validation import input_sequence, record_run
+from companion.model.steady_state import envelope_of
+from companion.model.vessel_model import ActuatorLimits
+
+DEFAULT_CONFIG = CONFIG_DIR / "identification.yaml"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--sitl", action="store_true", default=True,
+                        help="identify the bundled SITL boat in lock-step (default)")
+    parser.add_argument("--mavlink", metavar="URL", help="identify a vessel over MAVLink via companion.link")
+    parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="identification config YAML")
+    parser.add_argument("--boat-config", type=Path, default=None, help="SITL boat YAML (default config/sitl_boat.yaml)")
+    parser.add_argument("--out", type=Path, default=CONFIG_DIR / "vessels" / "sitl_boat.yaml",
+                        help="vessel file to write")
+    parser.add_argument("--plots", type=Path, default=None, help="folder for the figures")
+    parser.add_argument("--quick", action="store_true", help="reduced grid (rudders 0, 0.5, 1; throttles 0.3, 0.6)")
+
+
+def _merge(base: Any, over: Any) -> Any:
+    if isinstance(base, dict) and isinstance(over, dict):
+        return {k: _merge(base.get(k), v) if k in base else v for k, v in over.items()} | \
+            {k: v for k, v in base.items() if k not in over}
+    return over
+
+
+def _boat_config(base, overrides: dict[str, Any], where: str):
+    from sitl.boat import BoatConfig
+
+    return from_mapping(BoatConfig, _merge(to_mapping(base), overrides), source=where)
+
+
+def main(args: argparse.Namespace) -> int:
+    cfg = load(args.config, IdentificationConfig) if args.config.exists() else IdentificationConfig()
+    if args.quick:
+        cfg = dataclasses.replace(cfg, experiment=dataclasses.replace(
+            cfg.experiment, throttle_staircase_rudders=(0.0, 0.5, 1.0), rudder_staircase_throttles=(0.3, 0.6)))
+    if args.mavlink:
+        try:
+            import companion.link  # noqa: F401
+        except ModuleNotFoundError:
+            print("companion identify: --mavlink needs companion.link (the link layer), which is not installed; "
+                  "see docs/identification.md")
+            return 2
+        raise ConfigError("--mavlink: companion.link found but its LinkVessel wiring is not done yet")
+    from sitl.boat import Boat, load_boat_config
+    from sitl.characterize import steady_state
+
+    boat_base = load_boat_config(args.boat_config)
+    boat_cfg = _boat_config(boat_base, cfg.sitl.boat, str(args.config))
+    val_cfg = _boat_config(boat_base, cfg.sitl.validation_boat, str(args.config))
+    act = boat_cfg.actuators
+    # actuator rate limits are vessel data, not identified: the servo limit, and 1/lag for the throttle
+    cfg = dataclasses.replace(cfg, actuators=ActuatorLimits(
+        throttle_rate_per_s=round(1.0 / act.throttle_time_constant_s, 4),
+        rudder_rate_per_s=round(act.max_rudder_rate_dps / act.max_rudder_deg, 4)))
+
+    t0 = time.perf_counter()
+    vessel = SitlVessel(Boat(boat_cfg, rng=np.random.default_rng(cfg.sitl.seed)), cfg.experiment.sample_period_s)
+    log, ident = run_and_fit(vessel, cfg, source={
+        "plant": f"bundled SITL boat ({args.boat_config or 'config/sitl_boat.yaml'}), lock-step, seed {cfg.sitl.seed}",
+        "config": str(args.config)})
+    t_fit = time.perf_counter() - t0
+    ex = ident.extraction
+    print(f"experiment: {len(log.segments)} segments, {log.time_s[-1] - log.time_s[0]:.0f} s simulated; "
+          f"identification {t_fit:.1f} s wall")
+    print("extraction:", ", ".join(f"{k}={v}" for k, v in ex.summary().items()))
+    for rej in ex.rejections:
+        print(f"  rejected segment {rej.segment}: {rej.reason}: {rej.detail}")
+
+    # held-out validation run: new input sequence, validation sea state, other seed
+    vboat = SitlVessel(Boat(val_cfg, rng=np.random.default_rng(cfg.sitl.validation_seed)),
+                       cfg.experiment.sample_period_s)
+    run = record_run(vboat, input_sequence(cfg.validation), cfg.validation.duration_s)
+    res_model, res_lin = validate_both(ident, run, cfg.validation)
+    val = validation_summary(res_model, res_lin)
+    print(f"validation ({val_cfg.environment.sea_state} sea, {cfg.validation.duration_s:.0f} s): "
+          f"NRMS U {val['nrms_u']:.4f}, r {val['nrms_r']:.4f}; linear first-order: U {val['linear_nrms_u']:.4f}, "
+          f"r {val['linear_nrms_r']:.4f}  (x{val['improvement_u']:.2f} / x{val['improvement_r']:.2f} better)")
+
+    # the SITL's own characterisation (calm, exact steady states) vs the model's sigma(x) = tau
+    cc = cfg.characterisation
+    taus, plant = [], []
+    for thr in cc.throttles:
+        for rud in cc.rudders:
+            st = steady_state(boat_cfg, thr, rud)
+            taus.append((thr, rud))
+            plant.append((st.speed_mps, st.yaw_rate_rps))
+    char = compare_characterisation(ident.model, np.array(taus), np.array(plant), cc)
+    dom = char.in_domain
+    err = np.abs(char.model_x - char.plant_x)
+    char_summary = {
+        "points": int(len(taus)), "in_domain": int(dom.sum()), "within_tolerance": int((char.within & dom).sum()),
+        "tolerance": f"|dU| <= {cc.tol_u_mps} m/s + {cc.tol_u_rel:.0%} U, |dr| <= {cc.tol_r_rps} rad/s",
+        "max_abs_du_mps": float(np.nanmax(err[dom, 0])), "max_abs_dr_rps": float(np.nanmax(err[dom, 1])),
+        "rms_du_mps": float(np.sqrt(np.nanmean(err[dom, 0] ** 2))),
+        "rms_dr_rps": float(np.sqrt(np.nanmean(err[dom, 1] ** 2))),
+    }
+    print(f"steady states vs SITL characterisation: {char_summary['within_tolerance']}/{char_summary['in_domain']} "
+          f"in-domain points within {char_summary['tolerance']}; max |dU| {char_summary['max_abs_du_mps']:.3f} m/s, "
+          f"max |dr| {char_summary['max_abs_dr_rps']:.4f} rad/s")
+    for (thr, rud), p, m, ok in zip(taus, plant, char.model_x, char.within, strict=True):
+        if not ok:
+            print(f"  outside tolerance: tau=({thr}, {rud}): SITL U={p[0]:.2f} r={p[1]:.4f}, model U={m[0]:.2f} "
+                  f"r={m[1]:.4f}")
+
+    doc = vessel_document(ident, cfg, log, {
+        "validation": val | {"sea_state": val_cfg.environment.sea_state, "duration_s": cfg.validation.duration_s,
+                             "seed": cfg.validation.seed},
+        "characterisation": char_summary,
+    })
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    header = ("# PRODUCED by `companion identify` (companion/identification) from the bundled SITL boat; do not edit.\n"
+              "# Regenerate: make vessel. Section 'vessel' is read by companion.model.load_vessel_model;\n"
+              "# 'identification' records the experiment, the fit and its checks (docs/identification.md).\n")
+    args.out.write_text(header + yaml.safe_dump(_plain(doc), sort_keys=False, width=120))
+    print(f"wrote {args.out}")
+
+    if args.plots:
+        d = args.plots
+        env = envelope_of(ident.model)
+        written = [
+            plots.plot_damping(ident.model, ident.d_sigma, d / "damping.png"),
+            plots.plot_inertia(ident.model, ident.d_mu, ident.d_mr, d / "inertia.png"),
+            plots.plot_envelope(ident.model, ident.steady_x, env, d / "envelope.png", char.plant_x, char.model_x),
+            plots.plot_validation(run, res_model, res_lin, d / "validation.png"),
+            plots.plot_cv(ident.fits, d / "cv.png"),
+        ]
+        print("figures:", ", ".join(str(p) for p in written))
+    return 0
+
+
+def _plain(obj: Any) -> Any:
+    """YAML-safe plain values (numpy scalars to float/int)."""
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj

@@ -37,7 +37,7 @@ extraction:
   low_speed_mps: 4.5          # SITL boat: below ~Fn 0.5 the rudder barely turns it; sigma_r is steep there
 fitting:
   lambdas: [1.0e-7, 1.0e-1, 25]
-  hyper_l1_rel: 0.01
+  hyper_l1_rel: 1.0e-3
 validation:
   duration_s: 1200.0
   dwell_s: [15.0, 60.0]

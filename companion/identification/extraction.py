@@ -5,7 +5,7 @@ From the recorded experiment:
 - damping data D_sigma (Sec. 3.3.1): in steady state eq. (5) gives
   sigma(x) = tau, so each settled step contributes (x averaged over the
   settled part, tau);
-- inertia data D_mU, D_mr (Sec. 3.3.2): each clean step i is fitted by the
+- inertia data D_mU, D_mr (Sec. 3.3.2): each clean step i (one input changed) is fitted by the
   local first-order model (6) m_i dU + k_i U = dtau with
   k_i = (sigma+ - sigma-) / (U+ - U-) by a search over inertias (grid, then a
   bounded scalar refinement); the measurement sits at the mid-point of the
@@ -219,14 +219,16 @@ def _steady_point(rec: SegmentRecord, t, u, r, psi, crit: SteadyCriteria, cfg: E
 
 
 def fit_step_inertia(t_s: np.ndarray, dy: np.ndarray, k: float, dtau: float,
-                     grid: tuple[float, float, int] = (1e-3, 1e2, 200)) -> tuple[float, float]:
-    """Eq. (6): the inertia m of m dy_dot + k dy = dtau (dy(0) = 0, step at t_s[0]) that best fits ``dy``.
+                     grid: tuple[float, float, int] = (1e-3, 1e4, 300),
+                     t_step_s: float | None = None) -> tuple[float, float]:
+    """Eq. (6): the inertia m of m dy_dot + k dy = dtau (dy = 0 at the step time ``t_step_s``,
+    default t_s[0]) that best fits ``dy``.
 
     Searches a log grid of inertias for the least squared error, then refines
     between the grid neighbours with scipy's bounded scalar minimiser.
     Returns (m, RMS error).
     """
-    tt = np.asarray(t_s, dtype=float) - t_s[0]
+    tt = np.asarray(t_s, dtype=float) - (t_s[0] if t_step_s is None else t_step_s)
     dy = np.asarray(dy, dtype=float)
     y_ss = dtau / k
 
@@ -244,8 +246,11 @@ def fit_step_inertia(t_s: np.ndarray, dy: np.ndarray, k: float, dtau: float,
 
 def _step_inertia(rec: SegmentRecord, prev: SegmentRecord, x_before, x_after, t, u, r, crit: SteadyCriteria,
                   cfg: ExtractionConfig, out: Extraction) -> InertiaPoint | None:
-    ch = 0 if rec.kind == "throttle" else 1
-    dtau = (rec.throttle - prev.throttle) if ch == 0 else (rec.rudder - prev.rudder)
+    d_thr, d_rud = rec.throttle - prev.throttle, rec.rudder - prev.rudder
+    if (d_thr != 0.0) == (d_rud != 0.0):
+        return None  # no step, or both inputs stepped (a staircase change-over): not a SISO step of eq. 6
+    ch = 0 if d_thr != 0.0 else 1
+    dtau = d_thr if ch == 0 else d_rud
     dx = x_after[ch] - x_before[ch]
     min_dx = cfg.min_step_du_mps if ch == 0 else cfg.min_step_dr_rps
     if dtau == 0 or abs(dx) < min_dx:
@@ -260,7 +265,7 @@ def _step_inertia(rec: SegmentRecord, prev: SegmentRecord, x_before, x_after, t,
     if find_gaps(ts, crit.max_gap_s):
         out.rejections.append(Rejection(rec.index, "telemetry_gap", "dropped window in the step transient"))
         return None
-    m, rms = fit_step_inertia(ts, ys, k, dtau, cfg.inertia_grid)
+    m, rms = fit_step_inertia(ts, ys, k, dtau, cfg.inertia_grid, t_step_s=rec.t_start_s)
     if rms > cfg.max_step_fit_error * abs(dx):
         out.rejections.append(Rejection(rec.index, "poor_step_fit", f"eq. 6 RMS error {rms / abs(dx):.0%} of the step"))
         return None

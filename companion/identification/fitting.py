@@ -40,7 +40,7 @@ class FittingConfig:
     tanh_a: tuple[float, ...] = param((0.5, 1.0, 2.0, 3.0, 5.0, 8.0), doc="grid of a (1/normalised U), Algorithm 3")
     tanh_b: tuple[float, ...] = param((-2.0, -1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5, 2.0),
                                       doc="grid of b (normalised U), Algorithm 3")
-    hyper_l1_rel: float = param(0.01, min=0.0, doc="lambda_hyp of Algorithm 3, relative to the weighted variance of y")
+    hyper_l1_rel: float = param(1e-3, min=0.0, doc="lambda_hyp of Algorithm 3, relative to the weighted variance of y")
     lasso_max_iter: int = param(20000, min=100)
     lasso_tol: float = param(1e-6, min=0.0)
 

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from companion.config import CONFIG_DIR, ConfigError, from_mapping, load, to_mapping
+from companion.config import CONFIG_DIR, from_mapping, load, to_mapping
 from companion.identification import plots
 from companion.identification.experiment import SitlVessel
 from companion.identification.pipeline import (
@@ -66,13 +66,11 @@ def main(args: argparse.Namespace) -> int:
         cfg = dataclasses.replace(cfg, experiment=dataclasses.replace(
             cfg.experiment, throttle_staircase_rudders=(0.0, 0.5, 1.0), rudder_staircase_throttles=(0.3, 0.6)))
     if args.mavlink:
-        try:
-            import companion.link  # noqa: F401
-        except ModuleNotFoundError:
-            print("companion identify: --mavlink needs companion.link (the link layer), which is not installed; "
-                  "see docs/identification.md")
-            return 2
-        raise ConfigError("--mavlink: companion.link found but its LinkVessel wiring is not done yet")
+        # LinkVessel (experiment.py) drives any object with send_actuators()/wait_state(); wiring it to the
+        # link layer's connection object is left until companion.link exists (docs/identification.md).
+        print("companion identify: --mavlink is not wired yet: it needs companion.link's direct actuator output "
+              "(see docs/identification.md); use --sitl")
+        return 2
     from sitl.boat import Boat, load_boat_config
     from sitl.characterize import steady_state
 
@@ -107,6 +105,9 @@ def main(args: argparse.Namespace) -> int:
     print(f"validation ({val_cfg.environment.sea_state} sea, {cfg.validation.duration_s:.0f} s): "
           f"NRMS U {val['nrms_u']:.4f}, r {val['nrms_r']:.4f}; linear first-order: U {val['linear_nrms_u']:.4f}, "
           f"r {val['linear_nrms_r']:.4f}  (x{val['improvement_u']:.2f} / x{val['improvement_r']:.2f} better)")
+    if "truth_nrms_u" in val:
+        print(f"  against the noise-free SITL state: NRMS U {val['truth_nrms_u']:.4f}, r {val['truth_nrms_r']:.4f}; "
+              f"linear: U {val['truth_linear_nrms_u']:.4f}, r {val['truth_linear_nrms_r']:.4f}")
 
     # the SITL's own characterisation (calm, exact steady states) vs the model's sigma(x) = tau
     cc = cfg.characterisation
@@ -119,12 +120,18 @@ def main(args: argparse.Namespace) -> int:
     char = compare_characterisation(ident.model, np.array(taus), np.array(plant), cc)
     dom = char.in_domain
     err = np.abs(char.model_x - char.plant_x)
+    fast = dom & (char.plant_x[:, 0] >= cfg.extraction.low_speed_mps)
     char_summary = {
         "points": int(len(taus)), "in_domain": int(dom.sum()), "within_tolerance": int((char.within & dom).sum()),
+        f"in_domain_above_{cfg.extraction.low_speed_mps:g}_mps": int(fast.sum()),
+        f"within_tolerance_above_{cfg.extraction.low_speed_mps:g}_mps": int((char.within & fast).sum()),
         "tolerance": f"|dU| <= {cc.tol_u_mps} m/s + {cc.tol_u_rel:.0%} U, |dr| <= {cc.tol_r_rps} rad/s",
         "max_abs_du_mps": float(np.nanmax(err[dom, 0])), "max_abs_dr_rps": float(np.nanmax(err[dom, 1])),
         "rms_du_mps": float(np.sqrt(np.nanmean(err[dom, 0] ** 2))),
         "rms_dr_rps": float(np.sqrt(np.nanmean(err[dom, 1] ** 2))),
+        "model_without_steady_state": int((dom & np.isnan(char.model_x[:, 0])).sum()),
+        "table": [f"tau=({t[0]:g}, {t[1]:g}): SITL U={p[0]:.2f} r={p[1]:.4f} | model U={m[0]:.2f} r={m[1]:.4f}"
+                  for t, p, m in zip(taus, plant, char.model_x, strict=True)],
     }
     print(f"steady states vs SITL characterisation: {char_summary['within_tolerance']}/{char_summary['in_domain']} "
           f"in-domain points within {char_summary['tolerance']}; max |dU| {char_summary['max_abs_du_mps']:.3f} m/s, "

@@ -109,6 +109,7 @@ class SitlVessel:
     def __init__(self, boat, sample_period_s: float = 0.1):
         self.boat = boat
         self.period_s = sample_period_s
+        self.last_truth_x: tuple[float, float] | None = None
 
     @classmethod
     def create(cls, boat_config=None, seed: int = 1, sample_period_s: float = 0.1) -> SitlVessel:
@@ -122,6 +123,8 @@ class SitlVessel:
     def next_sample(self) -> Sample:
         self.boat.step(self.period_s)
         s = self.boat.sense()
+        t = self.boat.truth
+        self.last_truth_x = (t.sog_mps, t.yaw_rate_rps)  # noise-free [U, r], for validation figures only
         return Sample(s.time_s, s.north_m, s.east_m, math.hypot(s.v_north_mps, s.v_east_mps), s.heading_rad,
                       s.yaw_rate_rps)
 

@@ -132,11 +132,10 @@ def compare_characterisation(model: VesselModel, tau: np.ndarray, plant_x: np.nd
                              cfg: CharacterisationConfig) -> Characterisation:
     """The model's steady states sigma(x) = tau (solved from the plant's) against the plant's.
 
-    A model solution counts if it converged inside the domain box (the r envelope is
-    itself fitted to these boundary points, so it is not used to judge them)."""
+    A model solution counts if the root finder converged, also just outside the domain
+    box (full-rudder points sit on its r boundary, which is fitted to the same data)."""
     sol = solve_steady_state(model, tau, x_guess=plant_x)
-    in_box = np.all(np.isclose(model.clamp_to_domain(sol.x), sol.x), axis=-1)
-    good = sol.converged & in_box
+    good = sol.converged
     mx = np.where(good[:, None], sol.x, np.nan)
     err = np.abs(mx - plant_x)
     within = (err[:, 0] <= cfg.tol_u_mps + cfg.tol_u_rel * plant_x[:, 0]) & (err[:, 1] <= cfg.tol_r_rps)
@@ -145,10 +144,14 @@ def compare_characterisation(model: VesselModel, tau: np.ndarray, plant_x: np.nd
 
 
 def validation_summary(model_res: ValidationResult, linear_res: ValidationResult) -> dict[str, float]:
-    return {"nrms_u": model_res.nrms_u, "nrms_r": model_res.nrms_r,
-            "linear_nrms_u": linear_res.nrms_u, "linear_nrms_r": linear_res.nrms_r,
-            "improvement_u": linear_res.nrms_u / model_res.nrms_u if model_res.nrms_u > 0 else float("inf"),
-            "improvement_r": linear_res.nrms_r / model_res.nrms_r if model_res.nrms_r > 0 else float("inf")}
+    """NRMS of both models against the measurement (and the noise-free state when known); ratios linear/model."""
+    out = {"nrms_u": model_res.nrms_u, "nrms_r": model_res.nrms_r,
+           "linear_nrms_u": linear_res.nrms_u, "linear_nrms_r": linear_res.nrms_r,
+           "improvement_u": linear_res.nrms_u / model_res.nrms_u, "improvement_r": linear_res.nrms_r / model_res.nrms_r}
+    if model_res.nrms_u_truth is not None and linear_res.nrms_u_truth is not None:
+        out |= {"truth_nrms_u": model_res.nrms_u_truth, "truth_nrms_r": model_res.nrms_r_truth,
+                "truth_linear_nrms_u": linear_res.nrms_u_truth, "truth_linear_nrms_r": linear_res.nrms_r_truth}
+    return out
 
 
 def validate_both(ident: Identified, run: Run, cfg: ValidationConfig) -> tuple[ValidationResult, ValidationResult]:

@@ -39,6 +39,7 @@ class Run:
     time_s: np.ndarray
     tau: np.ndarray  # (N, 2)
     x: np.ndarray  # (N, 2) measured [U, r]
+    x_truth: np.ndarray | None = None  # (N, 2) noise-free [U, r] when the vessel is simulated
 
 
 def input_sequence(cfg: ValidationConfig) -> list[tuple[float, float, float]]:
@@ -53,7 +54,7 @@ def input_sequence(cfg: ValidationConfig) -> list[tuple[float, float, float]]:
 
 def record_run(vessel: Vessel, sequence: list[tuple[float, float, float]], duration_s: float) -> Run:
     """Apply ``sequence`` open loop on ``vessel`` for ``duration_s`` and record U, r."""
-    ts, taus, xs = [], [], []
+    ts, taus, xs, truth = [], [], [], []
     k = 0
     t0: float | None = None
     cmd = sequence[0][1:]
@@ -69,11 +70,13 @@ def record_run(vessel: Vessel, sequence: list[tuple[float, float, float]], durat
         ts.append(t)
         taus.append(cmd)
         xs.append((s.sog_mps, s.yaw_rate_rps))
+        truth.append(getattr(vessel, "last_truth_x", None))
         while k + 1 < len(sequence) and t >= sequence[k + 1][0]:
             k += 1
             cmd = sequence[k][1:]
             vessel.command(*cmd)
-    return Run(np.array(ts), np.array(taus), np.array(xs))
+    has_truth = bool(truth) and all(v is not None for v in truth)
+    return Run(np.array(ts), np.array(taus), np.array(xs), np.array(truth) if has_truth else None)
 
 
 def simulate(model: VesselModel, time_s: np.ndarray, tau: np.ndarray, x0, substeps: int = 2) -> np.ndarray:
@@ -121,8 +124,13 @@ class ValidationResult:
     nrms_u: float
     nrms_r: float
     x_sim: np.ndarray
+    nrms_u_truth: float | None = None  # against the noise-free plant state, when known
+    nrms_r_truth: float | None = None
 
 
 def validate(model: VesselModel, run: Run, substeps: int = 2) -> ValidationResult:
     x_sim = simulate(model, run.time_s, run.tau, run.x[0], substeps)
-    return ValidationResult(nrms(x_sim[:, 0], run.x[:, 0]), nrms(x_sim[:, 1], run.x[:, 1]), x_sim)
+    tu = tr = None
+    if run.x_truth is not None:
+        tu, tr = nrms(x_sim[:, 0], run.x_truth[:, 0]), nrms(x_sim[:, 1], run.x_truth[:, 1])
+    return ValidationResult(nrms(x_sim[:, 0], run.x[:, 0]), nrms(x_sim[:, 1], run.x[:, 1]), x_sim, tu, tr)

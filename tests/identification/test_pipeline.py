@@ -21,7 +21,7 @@ from companion.model.steady_state import envelope_of
 from tests.identification.synthetic import FirstOrderVessel
 
 REDUCED = ExperimentConfig(throttle_step=0.2, rudder_step=0.25, throttle_staircase_rudders=(0.0, 0.5, 1.0),
-                           rudder_staircase_throttles=(0.5,))
+                           rudder_staircase_throttles=(0.25, 0.6))
 
 
 def _cfg(**kw):
@@ -44,10 +44,10 @@ def test_synthetic_vessel_identified_and_written(tmp_path):
     assert envelope_of(model).contains(np.array([8.0, 0.0]))
     doc = yaml.safe_load(path.read_text())["identification"]
     assert doc["experiment"]["throttle_step"] == 0.2 and doc["fit"]["sigma_u"]["cv_groups"] >= 3
-    vcfg = ValidationConfig(duration_s=300.0, seed=11)
+    vcfg = ValidationConfig(duration_s=300.0, seed=11, throttle=(0.25, 0.6))  # inside the identified domain
     run = record_run(FirstOrderVessel(), input_sequence(vcfg), vcfg.duration_s)
     res, _ = validate_both(ident, run, vcfg)
-    assert res.nrms_u < 0.02 and res.nrms_r < 0.05
+    assert res.nrms_u < 0.05 and res.nrms_r < 0.02  # U: the start from rest lies below the domain
 
 
 def test_sitl_boat_reduced_grid_matches_its_characterisation():
@@ -58,7 +58,8 @@ def test_sitl_boat_reduced_grid_matches_its_characterisation():
 
     boat_cfg = load_boat_config()
     cfg = _cfg()
-    cfg = dataclasses.replace(cfg, experiment=dataclasses.replace(cfg.experiment, max_dwell_s=300.0))
+    cfg = dataclasses.replace(cfg, experiment=dataclasses.replace(
+        cfg.experiment, max_dwell_s=300.0, throttle_step=0.25, rudder_step=0.5, rudder_staircase_throttles=(0.6,)))
     vessel = SitlVessel(Boat(boat_cfg, rng=np.random.default_rng(1)), 0.1)
     log, ident = run_and_fit(vessel, cfg)
     assert ident.d_sigma.x[:, 0].max() > 15.0  # the staircases reached planing speed

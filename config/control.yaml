@@ -1,7 +1,7 @@
 # Control layer (companion/control): reference filters, laws, gains, metrics.
 # Defaults are the papers' values; see docs/control.md for the choices where the papers are silent.
 control:
-  vessel_file: vessels/provisional.yaml   # -> vessels/sitl_boat.yaml once identification lands
+  vessel_file: vessels/sitl_boat.yaml     # identified from the SITL boat (companion identify); provisional.yaml is the stand-in
   period_s: 0.1
   law: FF-FB-C                            # FF-FB-C | FB-C | FB | FF | FF-FB | FBL
   sea_state: slight                       # Paper B Table 3 column for the yaw-rate laws

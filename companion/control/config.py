@@ -63,7 +63,7 @@ class MetricsConfig:
 class ControlConfig:
     """The ``control`` section of config/control.yaml."""
 
-    vessel_file: str = param("vessels/provisional.yaml", doc="vessel model, relative to config/ (or absolute)")
+    vessel_file: str = param("vessels/sitl_boat.yaml", doc="vessel model, relative to config/ (or absolute)")
     period_s: float = param(0.1, min=0.005, max=1.0, doc="controller period")
     law: str = param("FF-FB-C", choices=ALL_LAWS, doc="default law: FF-FB-C (Paper E)")
     sea_state: str = param("slight", choices=("calm", "slight"), doc="which Paper B Table 3 column")

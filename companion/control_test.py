@@ -28,6 +28,7 @@ from companion.control.controller import Setpoint, VesselController
 from companion.control.metrics import Metrics, compute_metrics, normalise_table, normalised_error
 from companion.control.speed_course import COURSE_LAWS
 from companion.control.speed_yaw_rate import YAW_RATE_LAWS
+from companion.geo import wrap_pi
 from companion.model.vessel_model import VesselModel, load_vessel_model
 from companion.state import VesselState
 from sitl.boat import Boat, BoatConfig, load_boat_config
@@ -358,7 +359,7 @@ def run_on_model(profile: Profile, law: str, model: VesselModel, cfg: ControlCon
             queue.append(tau)
             applied = queue.pop(0)
             x = model.clamp_to_domain(x + substep_s * model.acceleration(x, applied))
-            chi = float((chi + substep_s * x[1] + math.pi) % (2 * math.pi) - math.pi)
+            chi = wrap_pi(chi + substep_s * x[1])
     return RunLog(law, profile.key, "model", delay_s, *log.T)
 
 

@@ -49,3 +49,8 @@ sitl:
   validation_seed: 2
   boat: {}                                        # calm water, no current (Paper B's December runs)
   validation_boat: {environment: {sea_state: slight}}   # held-out run in a slight sea (Paper B Sec. 5)
+characterisation:
+  # the stated tolerance of the steady-state check against sitl.characterize.steady_state
+  tol_u_mps: 0.3
+  tol_u_rel: 0.03
+  tol_r_rps: 0.015

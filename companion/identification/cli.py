@@ -105,6 +105,9 @@ def main(args: argparse.Namespace) -> int:
     print(f"validation ({val_cfg.environment.sea_state} sea, {cfg.validation.duration_s:.0f} s): "
           f"NRMS U {val['nrms_u']:.4f}, r {val['nrms_r']:.4f}; linear first-order: U {val['linear_nrms_u']:.4f}, "
           f"r {val['linear_nrms_r']:.4f}  (x{val['improvement_u']:.2f} / x{val['improvement_r']:.2f} better)")
+    print(f"  settled parts only (>= 15 s after an input change): NRMS U {val['settled_nrms_u']:.4f}, "
+          f"r {val['settled_nrms_r']:.4f}; linear: U {val['settled_linear_nrms_u']:.4f}, "
+          f"r {val['settled_linear_nrms_r']:.4f}")
     if "truth_nrms_u" in val:
         print(f"  against the noise-free SITL state: NRMS U {val['truth_nrms_u']:.4f}, r {val['truth_nrms_r']:.4f}; "
               f"linear: U {val['truth_linear_nrms_u']:.4f}, r {val['truth_linear_nrms_r']:.4f}")

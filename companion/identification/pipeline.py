@@ -148,6 +148,8 @@ def validation_summary(model_res: ValidationResult, linear_res: ValidationResult
     out = {"nrms_u": model_res.nrms_u, "nrms_r": model_res.nrms_r,
            "linear_nrms_u": linear_res.nrms_u, "linear_nrms_r": linear_res.nrms_r,
            "improvement_u": linear_res.nrms_u / model_res.nrms_u, "improvement_r": linear_res.nrms_r / model_res.nrms_r}
+    out |= {"settled_nrms_u": model_res.nrms_u_settled, "settled_nrms_r": model_res.nrms_r_settled,
+            "settled_linear_nrms_u": linear_res.nrms_u_settled, "settled_linear_nrms_r": linear_res.nrms_r_settled}
     if model_res.nrms_u_truth is not None and linear_res.nrms_u_truth is not None:
         out |= {"truth_nrms_u": model_res.nrms_u_truth, "truth_nrms_r": model_res.nrms_r_truth,
                 "truth_linear_nrms_u": linear_res.nrms_u_truth, "truth_linear_nrms_r": linear_res.nrms_r_truth}

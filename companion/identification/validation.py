@@ -126,11 +126,26 @@ class ValidationResult:
     x_sim: np.ndarray
     nrms_u_truth: float | None = None  # against the noise-free plant state, when known
     nrms_r_truth: float | None = None
+    nrms_u_settled: float | None = None  # only samples >= settle_s after the last input change
+    nrms_r_settled: float | None = None
 
 
-def validate(model: VesselModel, run: Run, substeps: int = 2) -> ValidationResult:
+def settled_mask(run: Run, settle_s: float) -> np.ndarray:
+    """Samples at least ``settle_s`` after the last change of either input."""
+    change = np.r_[True, np.any(np.diff(run.tau, axis=0) != 0, axis=1)]
+    last = np.maximum.accumulate(np.where(change, run.time_s, -np.inf))
+    return run.time_s - last >= settle_s
+
+
+def validate(model: VesselModel, run: Run, substeps: int = 2, settle_s: float = 15.0) -> ValidationResult:
+    """NRMS of the simulated model against the run: all samples, noise-free truth (if known), settled parts.
+
+    The settled errors use the same normalisation (range over the whole run)."""
     x_sim = simulate(model, run.time_s, run.tau, run.x[0], substeps)
     tu = tr = None
     if run.x_truth is not None:
         tu, tr = nrms(x_sim[:, 0], run.x_truth[:, 0]), nrms(x_sim[:, 1], run.x_truth[:, 1])
-    return ValidationResult(nrms(x_sim[:, 0], run.x[:, 0]), nrms(x_sim[:, 1], run.x[:, 1]), x_sim, tu, tr)
+    m = settled_mask(run, settle_s)
+    span = np.ptp(run.x, axis=0)
+    su, sr = (float(np.sqrt(np.mean((x_sim[m, k] - run.x[m, k]) ** 2)) / span[k]) for k in (0, 1))
+    return ValidationResult(nrms(x_sim[:, 0], run.x[:, 0]), nrms(x_sim[:, 1], run.x[:, 1]), x_sim, tu, tr, su, sr)

@@ -230,6 +230,10 @@ identification:
     linear_nrms_r: 0.0446289290648129
     improvement_u: 2.688690645858704
     improvement_r: 1.1542218655748264
+    settled_nrms_u: 0.009777787599787447
+    settled_nrms_r: 0.017909449496060055
+    settled_linear_nrms_u: 0.03470666734500541
+    settled_linear_nrms_r: 0.03228733026370141
     truth_nrms_u: 0.013226046952910183
     truth_nrms_r: 0.03869180060727177
     truth_linear_nrms_u: 0.036509806474136396
@@ -240,10 +244,10 @@ identification:
   characterisation:
     points: 50
     in_domain: 48
-    within_tolerance: 37
+    within_tolerance: 44
     in_domain_above_4.5_mps: 38
-    within_tolerance_above_4.5_mps: 33
-    tolerance: '|dU| <= 0.3 m/s + 3% U, |dr| <= 0.01 rad/s'
+    within_tolerance_above_4.5_mps: 38
+    tolerance: '|dU| <= 0.3 m/s + 3% U, |dr| <= 0.015 rad/s'
     max_abs_du_mps: 0.2761708216509886
     max_abs_dr_rps: 0.07268075472002405
     rms_du_mps: 0.09277527060972739

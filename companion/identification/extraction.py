@@ -147,7 +147,7 @@ def extract(log: ExperimentLog, crit: SteadyCriteria, cfg: ExtractionConfig) -> 
         if len(t) < 4 and rec.status not in ("area_limit", "max_speed"):
             out.rejections.append(Rejection(rec.index, "no_data", f"{len(t)} samples"))
             continue
-        if rec.kind == "rest":
+        if rec.kind in ("rest", "resettle"):  # not steady states of the experiment; only the start of the next step
             end = t >= t[-1] - crit.window_s
             stats[rec.index] = (float(np.mean(u[end])), float(np.mean(r[end]))) if trend_free(
                 t[end], u[end], r[end], crit) else None
@@ -156,8 +156,6 @@ def extract(log: ExperimentLog, crit: SteadyCriteria, cfg: ExtractionConfig) -> 
         if point is None:
             continue
         stats[rec.index] = point.x
-        if rec.kind == "resettle":
-            continue
         if point.x[0] < crit.min_speed_mps:
             out.rejections.append(Rejection(rec.index, "below_min_speed",
                                             f"U = {point.x[0]:.2f} m/s < {crit.min_speed_mps} m/s"))
@@ -205,7 +203,7 @@ def _steady_point(rec: SegmentRecord, t, u, r, psi, crit: SteadyCriteria, cfg: E
                                         f"{len(gaps)} dropped window(s), longest {max(b - a for a, b in gaps):.1f} s "
                                         "in the averaging part"))
         return None
-    if rec.kind != "resettle" and not averaging_done(ts, ps, rs, crit, slack=OFFLINE_SLACK):
+    if not averaging_done(ts, ps, rs, crit, slack=OFFLINE_SLACK):
         turning = abs(np.mean(rs)) >= crit.r_turn_min_rps
         turns = abs(ps[-1] - ps[0]) / (2 * np.pi)
         out.rejections.append(Rejection(rec.index, "turn_cut_short" if turning else "too_short",

@@ -57,29 +57,29 @@ vessel:
     tanh_b: 0.0
   m_u:
     beta:
-    - 0.19819046372070398
-    - 0.02866979566562915
-    - 0.0
-    - 0.005468972390336086
+    - 0.19784701741717042
+    - 0.031161565220867535
     - -0.0
-    - 0.01344973595671553
-    - -0.01695594789202565
+    - 0.008665985695172816
     - 0.0
-    - 0.01102693014269354
+    - 0.013480875293070347
+    - -0.016594767314811243
     - -0.0
-    - 0.022222121694407796
+    - 0.010310350647690304
     - 0.0
-    - 0.010504669553409429
+    - 0.02041372248164139
+    - 0.0
+    - 0.009366777322908174
     - 0.0
     - 0.0
     - 0.0
     norm:
       mean:
-      - 10.089568919187808
+      - 10.152983175284831
       - 0.0
       scale:
-      - 4.481140808313772
-      - 0.11638920978629717
+      - 4.466053238302697
+      - 0.11532627964391821
     tanh_a: 1.0
     tanh_b: 0.5
   m_r:
@@ -180,14 +180,12 @@ identification:
     repositions: 2
   extraction:
     steady_states: 216
-    inertia_U: 108
+    inertia_U: 110
     inertia_r: 98
-    rejected_never_settled: 5
+    rejected_never_settled: 3
     throttle_cut: 1.0
   rejections:
   - 'segment 1: never_settled: drifts by dU = +0.161 m/s, dr = -0.0007 rad/s while averaging'
-  - 'segment 7: never_settled: no trend-free 10 s window in 21 s'
-  - 'segment 14: never_settled: no trend-free 10 s window in 19 s'
   - 'segment 21: never_settled: drifts by dU = -0.176 m/s, dr = +0.0004 rad/s while averaging'
   - 'segment 180: never_settled: drifts by dU = -0.104 m/s, dr = +0.0050 rad/s while averaging'
   fit:
@@ -207,10 +205,10 @@ identification:
       nonzero: 4
     m_u:
       lambda: 0.0005623413251903491
-      cv_loss: 0.0008303583920224308
-      cv_groups: 108
-      train_rms: 0.025840035010884794
-      n: 216
+      cv_loss: 0.0008515776558570532
+      cv_groups: 110
+      train_rms: 0.02619857197411129
+      n: 220
       nonzero: 8
       tanh_a: 1.0
       tanh_b: 0.5
@@ -224,19 +222,19 @@ identification:
       tanh_a: 0.5
       tanh_b: 0.0
   validation:
-    nrms_u: 0.013582944361891116
-    nrms_r: 0.038665814949352714
-    linear_nrms_u: 0.036520335449035865
+    nrms_u: 0.013594657826139158
+    nrms_r: 0.03866604551566585
+    linear_nrms_u: 0.03650683167568453
     linear_nrms_r: 0.0446289290648129
-    improvement_u: 2.688690645858704
-    improvement_r: 1.1542218655748264
-    settled_nrms_u: 0.009777787599787447
-    settled_nrms_r: 0.017909449496060055
-    settled_linear_nrms_u: 0.03470666734500541
+    improvement_u: 2.6853806945762875
+    improvement_r: 1.154214982929432
+    settled_nrms_u: 0.009774343832800176
+    settled_nrms_r: 0.017909047040115554
+    settled_linear_nrms_u: 0.03470322247264367
     settled_linear_nrms_r: 0.03228733026370141
-    truth_nrms_u: 0.013226046952910183
-    truth_nrms_r: 0.03869180060727177
-    truth_linear_nrms_u: 0.036509806474136396
+    truth_nrms_u: 0.013238566590264811
+    truth_nrms_r: 0.038692043067109
+    truth_linear_nrms_u: 0.03649613956512683
     truth_linear_nrms_r: 0.04474501040816399
     sea_state: slight
     duration_s: 1200.0

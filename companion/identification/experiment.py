@@ -46,6 +46,7 @@ class ExperimentConfig:
     max_speed_mps: float = param(25.0, min=0.5, doc="stop the experiment above this SOG")
     reposition_throttle: float = param(0.4, min=0.05, max=1.0, doc="throttle while turning back")
     max_retries: int = param(2, min=0, doc="repeats of a step cut short by the area limit")
+    telemetry_timeout_s: float = param(5.0, min=0.1, doc="stop the experiment after this long without telemetry")
     criteria: SteadyCriteria = param(default_factory=SteadyCriteria)
 
 
@@ -90,6 +91,10 @@ class Sample:
     sog_mps: float
     heading_rad: float
     yaw_rate_rps: float
+
+
+class TelemetryLost(RuntimeError):
+    """No telemetry sample for longer than ``telemetry_timeout_s``."""
 
 
 class Vessel(Protocol):
@@ -214,6 +219,7 @@ class ExperimentRunner:
         self._cmd = (0.0, 0.0)
         self._origin: tuple[float, float] | None = None
         self._last: Sample | None = None
+        self._missed = 0
 
     # -- plumbing --------------------------------------------------------
     def _send(self, throttle: float, rudder: float) -> None:
@@ -223,7 +229,11 @@ class ExperimentRunner:
     def _sample(self, segment: int) -> Sample | None:
         s = self.vessel.next_sample()
         if s is None:
+            self._missed += 1
+            if self._missed * self.cfg.sample_period_s > self.cfg.telemetry_timeout_s:
+                raise TelemetryLost(f"no telemetry for {self.cfg.telemetry_timeout_s:g} s")
             return None
+        self._missed = 0
         if self._origin is None:
             self._origin = (s.north_m, s.east_m)
         self._last = s
@@ -245,9 +255,20 @@ class ExperimentRunner:
 
     # -- the experiment ----------------------------------------------------
     def run(self, schedule: tuple[Step, ...]) -> ExperimentLog:
-        """Run the whole schedule; returns the log (also ``self.log``). Stops early on the speed limit."""
-        if self._sample(-1) is None:
-            raise RuntimeError("no telemetry from the vessel")
+        """Run the whole schedule; returns the log (also ``self.log``). Stops early (throttle 0, reason in
+        ``log.aborted``) on the speed limit or when the telemetry is lost."""
+        try:
+            return self._run(schedule)
+        except TelemetryLost as exc:
+            self._send(0.0, 0.0)
+            self.log.aborted = str(exc)
+            if self.log.segments and self.log.segments[-1].status == "running":
+                self.log.segments[-1].status = "telemetry_lost"
+            return self.log
+
+    def _run(self, schedule: tuple[Step, ...]) -> ExperimentLog:
+        while self._sample(-1) is None:
+            pass
         prev: Step | None = None
         prev_settled = False
         for i, step in enumerate(schedule):

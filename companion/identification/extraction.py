@@ -144,7 +144,7 @@ def extract(log: ExperimentLog, crit: SteadyCriteria, cfg: ExtractionConfig) -> 
         sel = a["segment"] == rec.index
         t, u, r, psi = a["time_s"][sel], a["sog_mps"][sel], a["yaw_rate_rps"][sel], heading[sel]
         stats[rec.index] = None
-        if len(t) < 4 and rec.status not in ("area_limit", "max_speed"):
+        if len(t) < 4 and rec.status not in ("area_limit", "max_speed", "telemetry_lost"):
             out.rejections.append(Rejection(rec.index, "no_data", f"{len(t)} samples"))
             continue
         if rec.kind in ("rest", "resettle"):  # not steady states of the experiment; only the start of the next step
@@ -183,8 +183,8 @@ def _steady_point(rec: SegmentRecord, t, u, r, psi, crit: SteadyCriteria, cfg: E
         out.rejections.append(Rejection(rec.index, "area_limit",
                                         f"cut short by the area limit after {t[-1] - t[0]:.0f} s, {turns:.2f} turns"))
         return None
-    if rec.status == "max_speed":
-        out.rejections.append(Rejection(rec.index, "max_speed", "experiment stopped on the speed limit"))
+    if rec.status in ("max_speed", "telemetry_lost"):
+        out.rejections.append(Rejection(rec.index, rec.status, "experiment stopped here"))
         return None
     i0 = settle_start(t, u, r, crit)
     if i0 is None:

@@ -12,7 +12,8 @@ from companion.identification.extraction import (
     fit_step_inertia,
     inertia_set,
 )
-from tests.identification.synthetic import DroppingVessel, FirstOrderVessel
+
+from .synthetic import DroppingVessel, FirstOrderVessel
 
 CFG = ExperimentConfig()
 XCFG = ExtractionConfig(throttle_cut=1.0)
@@ -128,3 +129,13 @@ def test_speed_limit_stops_the_experiment():
     log = run_experiment(v, cfg, (Step(0, "throttle", 0.6, 0.0), Step(0, "throttle", 0.7, 0.0)))
     assert log.segments[-1].status == "max_speed" and "above the limit" in log.aborted
     assert len(log.segments) == 1 and v.cmd == (0.0, 0.0)  # stopped, throttle off
+
+
+def test_lost_telemetry_stops_the_experiment():
+    """Telemetry gone for longer than telemetry_timeout_s: throttle 0, reason recorded, segment rejected."""
+    v = DroppingVessel(FirstOrderVessel(), [(30.0, 1e9)])
+    log = run_experiment(v, ExperimentConfig(telemetry_timeout_s=2.0), (Step(0, "throttle", 0.5, 0.5),))
+    assert "no telemetry" in log.aborted and v.inner.cmd == (0.0, 0.0)
+    assert log.segments[-1].status == "telemetry_lost"
+    ex = extract(log, CFG.criteria, XCFG)
+    assert ex.steady == [] and ex.rejections[0].reason == "telemetry_lost"

@@ -18,7 +18,8 @@ from companion.identification.pipeline import (
 from companion.identification.validation import ValidationConfig, input_sequence, record_run
 from companion.model import load_vessel_model
 from companion.model.steady_state import envelope_of
-from tests.identification.synthetic import FirstOrderVessel
+
+from .synthetic import FirstOrderVessel
 
 REDUCED = ExperimentConfig(throttle_step=0.2, rudder_step=0.25, throttle_staircase_rudders=(0.0, 0.5, 1.0),
                            rudder_staircase_throttles=(0.25, 0.6))

@@ -66,10 +66,11 @@ def main(args: argparse.Namespace) -> int:
         cfg = dataclasses.replace(cfg, experiment=dataclasses.replace(
             cfg.experiment, throttle_staircase_rudders=(0.0, 0.5, 1.0), rudder_staircase_throttles=(0.3, 0.6)))
     if args.mavlink:
-        # LinkVessel (experiment.py) drives any object with send_actuators()/wait_state(); wiring it to the
-        # link layer's connection object is left until companion.link exists (docs/identification.md).
-        print("companion identify: --mavlink is not wired yet: it needs companion.link's direct actuator output "
-              "(see docs/identification.md); use --sitl")
+        # LinkSessionVessel (experiment.py) runs the experiment as the command source of a
+        # companion.link LinkSession; it is deliberately not wired here until it has been run against the
+        # bundled SITL over MAVLink (an untested staircase on a real boat is a safety risk).
+        print("companion identify: --mavlink is not enabled yet: LinkSessionVessel exists but has not been run "
+              "over a live link (see docs/identification.md); use --sitl")
         return 2
     from sitl.boat import Boat, load_boat_config
     from sitl.characterize import steady_state

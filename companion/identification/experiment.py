@@ -8,7 +8,7 @@ for at least one full turn (or, straight ahead, for an averaging time).
 
 The runner executes it against a :class:`Vessel`: the bundled SITL boat in
 lock-step (:class:`SitlVessel`, default) or a MAVLink vessel through the link
-layer (:class:`LinkVessel`). Safety: an area radius around the start point
+layer (:class:`LinkSessionVessel`). Safety: an area radius around the start point
 (a segment that reaches it is cut, recorded as ``area_limit``, the boat turns
 back, re-settles on the previous input and the step is repeated) and a speed
 limit (the experiment stops with throttle 0).
@@ -134,26 +134,40 @@ class SitlVessel:
                       s.yaw_rate_rps)
 
 
-class LinkVessel:
-    """A vessel over MAVLink through the link layer's direct actuator output (companion.link).
+class LinkSessionVessel:
+    """A MAVLink vessel through the link layer (companion.link.session.LinkSession, branch ``link``).
 
-    Minimal protocol expected from ``link`` (until companion.link lands):
-    ``link.send_actuators(throttle, rudder)`` sends the normalised command
-    (tau_m in [0, 1], tau_delta in [-1, 1]) to the autopilot, and
-    ``link.wait_state(timeout_s) -> VesselState | None`` returns the next
-    fresh companion.state.VesselState (None on timeout).
+    The identification becomes the command source of the session's
+    ``control_tick``, so the link's engage rules stay in force (operator arms
+    and selects the engage mode, fresh telemetry, a mission on board, ...):
+    while the session is not engaged no sample is returned, and the runner
+    stops the experiment after ``telemetry_timeout_s``. Duck-typed on
+    ``session.poll()``, ``session.control_tick(source) -> TickResult(sent,
+    engaged, reason)`` and ``session.last_sample.state`` (a VesselState);
+    ``sleep(period_s)`` is the edge's clock (time.sleep live).
     """
 
-    def __init__(self, link, sample_period_s: float = 0.1):
-        self.link = link
+    def __init__(self, session, sleep, sample_period_s: float = 0.1):
+        from companion.state import ActuatorCommand
+
+        self._command_type = ActuatorCommand
+        self.session = session
+        self.sleep = sleep
         self.period_s = sample_period_s
+        self._cmd = ActuatorCommand(0.0, 0.0)
+        self.last_reason = ""
 
     def command(self, throttle: float, rudder: float) -> None:
-        self.link.send_actuators(throttle, rudder)
+        self._cmd = self._command_type(throttle, rudder)
 
     def next_sample(self) -> Sample | None:
-        st = self.link.wait_state(timeout_s=self.period_s * 5)
-        if st is None or not st.is_finite():
+        self.sleep(self.period_s)
+        self.session.poll()
+        tick = self.session.control_tick(lambda state, mission: self._cmd)
+        self.last_reason = tick.reason
+        sample = self.session.last_sample
+        st = sample.state if sample is not None else None
+        if not tick.engaged or st is None or not st.is_finite():
             return None
         return Sample(st.time_s, st.north_m, st.east_m, st.sog_mps, st.heading_rad, st.yaw_rate_rps)
 

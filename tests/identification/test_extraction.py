@@ -139,3 +139,46 @@ def test_lost_telemetry_stops_the_experiment():
     assert log.segments[-1].status == "telemetry_lost"
     ex = extract(log, CFG.criteria, XCFG)
     assert ex.steady == [] and ex.rejections[0].reason == "telemetry_lost"
+
+
+class _Tick:
+    def __init__(self, engaged):
+        self.engaged, self.reason, self.sent = engaged, "" if engaged else "not armed", None
+
+
+class _Session:
+    """Stands in for companion.link.session.LinkSession (branch link, not merged here): engaged after
+    ``engage_at`` polls; the state comes from the synthetic vessel driven by the command source."""
+
+    def __init__(self, engage_at):
+        from companion.state import VesselState
+
+        self._state_type, self.plant, self.polls, self.engage_at = VesselState, FirstOrderVessel(), 0, engage_at
+        self.last_sample = None
+
+    def poll(self):
+        self.polls += 1
+
+    def control_tick(self, source):
+        engaged = self.polls >= self.engage_at
+        s = self.plant.next_sample()
+        st = self._state_type(s.time_s, s.north_m, s.east_m, s.sog_mps, s.heading_rad, s.heading_rad,
+                              s.yaw_rate_rps)
+        self.last_sample = type("S", (), {"state": st})()
+        if engaged:
+            cmd = source(st, None)
+            self.plant.command(cmd.throttle, cmd.rudder)
+        return _Tick(engaged)
+
+
+def test_link_session_vessel_commands_only_while_engaged():
+    from companion.identification.experiment import LinkSessionVessel
+
+    slept = []
+    session = _Session(engage_at=5)
+    v = LinkSessionVessel(session, slept.append, 0.1)
+    v.command(0.5, 0.2)
+    samples = [v.next_sample() for _ in range(8)]
+    assert samples[:4] == [None] * 4 and all(s is not None for s in samples[4:])
+    assert v.last_reason == "" and slept == [0.1] * 8
+    assert session.plant.cmd == (0.5, 0.2)  # the command went through the session's command source

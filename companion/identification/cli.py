@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import time
 from pathlib import Path
 from typing import Any
@@ -17,12 +18,13 @@ from typing import Any
 import numpy as np
 import yaml
 
-from companion.config import CONFIG_DIR, from_mapping, load, to_mapping
+from companion.config import CONFIG_DIR, ConfigError, from_mapping, load, to_mapping
 from companion.identification import plots
-from companion.identification.experiment import SitlVessel
+from companion.identification.experiment import ExperimentLog, SegmentRecord, SitlVessel
 from companion.identification.pipeline import (
     IdentificationConfig,
     compare_characterisation,
+    fit_model,
     run_and_fit,
     validate_both,
     validation_summary,
@@ -45,6 +47,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="vessel file to write")
     parser.add_argument("--plots", type=Path, default=None, help="folder for the figures")
     parser.add_argument("--quick", action="store_true", help="reduced grid (rudders 0, 0.5, 1; throttles 0.3, 0.6)")
+    parser.add_argument("--save-log", type=Path, default=None, help="save the experiment log (.npz) for re-fitting")
+    parser.add_argument("--from-log", type=Path, default=None,
+                        help="fit a saved experiment log instead of running the experiment")
 
 
 def _merge(base: Any, over: Any) -> Any:
@@ -61,7 +66,7 @@ def _boat_config(base, overrides: dict[str, Any], where: str):
 
 
 def main(args: argparse.Namespace) -> int:
-    cfg = load(args.config, IdentificationConfig) if args.config.exists() else IdentificationConfig()
+    cfg = load(args.config, IdentificationConfig)  # a missing or wrong file is a ConfigError, never the defaults
     if args.quick:
         cfg = dataclasses.replace(cfg, experiment=dataclasses.replace(
             cfg.experiment, throttle_staircase_rudders=(0.0, 0.5, 1.0), rudder_staircase_throttles=(0.3, 0.6)))
@@ -85,10 +90,18 @@ def main(args: argparse.Namespace) -> int:
         rudder_rate_per_s=round(act.max_rudder_rate_dps / act.max_rudder_deg, 4)))
 
     t0 = time.perf_counter()
-    vessel = SitlVessel(Boat(boat_cfg, rng=np.random.default_rng(cfg.sitl.seed)), cfg.experiment.sample_period_s)
-    log, ident = run_and_fit(vessel, cfg, source={
-        "plant": f"bundled SITL boat ({args.boat_config or 'config/sitl_boat.yaml'}), lock-step, seed {cfg.sitl.seed}",
-        "config": str(args.config)})
+    source = {"plant": f"bundled SITL boat ({args.boat_config or 'config/sitl_boat.yaml'}), lock-step, "
+                       f"seed {cfg.sitl.seed}", "config": str(args.config)}
+    if args.from_log:
+        log = load_log(args.from_log)
+        source["log"] = str(args.from_log)
+        ident = fit_model(log, cfg, source)
+    else:
+        vessel = SitlVessel(Boat(boat_cfg, rng=np.random.default_rng(cfg.sitl.seed)), cfg.experiment.sample_period_s)
+        log, ident = run_and_fit(vessel, cfg, source=source)
+    if args.save_log:
+        save_log(log, args.save_log)
+        print(f"saved the experiment log to {args.save_log}")
     t_fit = time.perf_counter() - t0
     ex = ident.extraction
     print(f"experiment: {len(log.segments)} segments, {log.time_s[-1] - log.time_s[0]:.0f} s simulated; "
@@ -180,3 +193,25 @@ def _plain(obj: Any) -> Any:
     if isinstance(obj, np.generic):
         return obj.item()
     return obj
+
+
+_LOG_ARRAYS = ("time_s", "north_m", "east_m", "sog_mps", "heading_rad", "yaw_rate_rps", "throttle", "rudder",
+               "segment")
+
+
+def save_log(log: ExperimentLog, path: Path) -> None:
+    """The experiment log as .npz: the time series and the segment records (JSON)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    segments = json.dumps([dataclasses.asdict(s) for s in log.segments])
+    np.savez_compressed(path, **log.arrays(), segments=np.array(segments), aborted=np.array(log.aborted))
+
+
+def load_log(path: Path) -> ExperimentLog:
+    """Inverse of :func:`save_log`."""
+    try:
+        data = np.load(path)
+        log = ExperimentLog(**{k: data[k].tolist() for k in _LOG_ARRAYS}, aborted=str(data["aborted"]))
+        log.segments = [SegmentRecord(**d) for d in json.loads(str(data["segments"]))]
+    except (OSError, KeyError, ValueError, TypeError) as exc:
+        raise ConfigError(f"{path}: not an experiment log saved by companion identify: {exc}") from exc
+    return log

@@ -69,3 +69,16 @@ def test_sitl_boat_reduced_grid_matches_its_characterisation():
     cc = CharacterisationConfig(tol_u_mps=0.5, tol_u_rel=0.03, tol_r_rps=0.02)
     char = compare_characterisation(ident.model, taus, plant, cc)
     assert char.within.all(), (char.model_x, char.plant_x)
+
+
+def test_experiment_log_saved_and_refitted_identically(tmp_path):
+    from companion.identification.cli import load_log, save_log
+    from companion.identification.experiment import Step, run_experiment
+    from companion.identification.extraction import extract
+
+    log = run_experiment(FirstOrderVessel(), REDUCED, (Step(0, "throttle", 0.3, 0.5), Step(0, "throttle", 0.5, 0.5)))
+    save_log(log, tmp_path / "log.npz")
+    back = load_log(tmp_path / "log.npz")
+    assert back.segments == log.segments and back.time_s == log.time_s
+    a, b = extract(log, REDUCED.criteria, _cfg().extraction), extract(back, REDUCED.criteria, _cfg().extraction)
+    assert a.steady == b.steady and a.inertia == b.inertia

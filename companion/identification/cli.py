@@ -180,6 +180,16 @@ def main(args: argparse.Namespace) -> int:
             plots.plot_validation(run, res_model, res_lin, d / "validation.png"),
             plots.plot_cv(ident.fits, d / "cv.png"),
         ]
+        arr = log.arrays()
+        for ch, unit in (("U", "m/s"), ("r", "rad/s")):
+            pts = [p for p in ex.inertia if p.channel == ch]
+            if pts:
+                p = pts[len(pts) // 2]
+                sel = (arr["segment"] == p.segment) & (arr["time_s"] <= p.t_end_s)
+                k = 0 if ch == "U" else 1
+                x_before = p.x[k] - p.dx / 2  # p.x is the mid-point of the two steady states
+                dy = arr["sog_mps" if k == 0 else "yaw_rate_rps"][sel] - x_before
+                written.append(plots.plot_step_fit(arr["time_s"][sel], dy, p, d / f"step_fit_{ch}.png", unit))
         print("figures:", ", ".join(str(p) for p in written))
     return 0
 

@@ -107,6 +107,23 @@ def plot_validation(run: Run, model_res: ValidationResult, linear_res: Validatio
     return _save(fig, path)
 
 
+def plot_step_fit(t_s: np.ndarray, dy: np.ndarray, point, path: Path, unit: str) -> Path:
+    """Paper B Fig. 6: one step response and eq. 6 simulated with the fitted inertia and with m/2, 2m."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    tt = t_s - point.t_start_s
+    ax.plot(tt, dy, "k-", lw=1, label="measured")
+    y_ss = point.dtau / point.k
+    for f, style in ((0.5, ":"), (1.0, "-"), (2.0, "--")):
+        m = point.inertia * f
+        ax.plot(tt, y_ss * (1 - np.exp(-point.k * tt / m)), style, label=f"eq. 6, m = {m:.4g}")
+    ax.set_xlabel("t after the step [s]")
+    ax.set_ylabel(f"d{point.channel} [{unit}]")
+    ax.set_title(f"Inertia extraction, {point.channel} step at x = ({point.x[0]:.1f} m/s, {point.x[1]:.3f} rad/s)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
 def plot_cv(fits: dict, path: Path) -> Path:
     """Algorithm 1: leave-one-group-out CV loss over lambda per term."""
     fig, ax = plt.subplots(figsize=(7, 4))

@@ -165,6 +165,7 @@ identification:
     max_speed_mps: 25.0
     reposition_throttle: 0.4
     max_retries: 2
+    telemetry_timeout_s: 5.0
     criteria:
       window_s: 10.0
       tol_u_mps: 0.05

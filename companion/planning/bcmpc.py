@@ -1,0 +1,371 @@
+"""The branching-course MPC (Paper F, with Paper H's static obstacles and split
+transitional costs and Paper I's zero-acceleration fix).
+
+Usage::
+
+    planner = BranchingCourseMpc(BcmpcConfig(), model, grid=None)
+    result = planner.step(own_state, tracks, desired_trajectory, time_s)
+    ref = result.plan.reference(t)          # MotionReference for the controller, any t
+    result.all_in_collision                 # every candidate enters a collision region
+
+The trajectory tree is built level by level (B levels); within a level all
+nodes and samples are numpy arrays, and the objective (Paper H eq. 4) is
+evaluated on arrays of shape (obstacles, trajectories, time samples).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from companion.config import param
+from companion.geo import wrap_pi
+from companion.model.vessel_model import VesselModel
+from companion.planning.guidance import DesiredTrajectory, LosGains, desired_accelerations, los_guidance
+from companion.planning.motion_primitives import (
+    SteadyStateEnvelope,
+    acceleration_limits,
+    acceleration_samples,
+    course_primitive,
+    restrict_to_steady_state,
+    speed_primitive,
+    steady_state_feasible,
+    steady_state_input,
+)
+from companion.planning.occupancy import OccupancyGrid
+from companion.planning.prediction import initial_errors, integrate_positions, predicted_velocity
+from companion.planning.ship_domain import ShipDomain, body_frame, colregs_penalty, margin_radius
+from companion.state import MotionReference, Track, VesselState
+
+
+@dataclass(frozen=True)
+class BcmpcConfig:
+    """BC-MPC tuning; defaults are Paper H Table 2, the rest from Paper F Table 2."""
+
+    step_times_s: tuple[float, ...] = param((20.0, 30.0, 30.0), min=1.0, doc="T: step time per level (Paper H)")
+    n_speed: tuple[int, ...] = param((5, 1, 1), min=1, doc="N_U per level")
+    n_course: tuple[int, ...] = param((5, 3, 3), min=1, doc="N_chi per level")
+    ramp_time_s: float = param(1.0, min=0.05, doc="T_ramp")
+    speed_maneuver_s: float = param(5.0, min=0.1, doc="T_U")
+    course_maneuver_s: float = param(5.0, min=0.2, doc="T_chi")
+    speed_error_tc_s: float = param(5.0, min=0.01, doc="T_U~ error-model time constant (Paper F)")
+    course_error_tc_s: float = param(5.0, min=0.01, doc="T_chi~ error-model time constant (Paper F)")
+    lookahead_m: float = param(500.0, min=1.0, doc="LOS lookahead Delta (Paper F)")
+    along_track_gain: float = param(0.005, min=0.0, doc="gamma_s, 1/s (Paper F)")
+    los_max_speed_mps: float = param(17.5, min=0.1, doc="U_max,LOS in eq. 23")
+    los_epsilon: float = param(0.05, min=1e-6, max=1.0, doc="epsilon in eq. 23")
+    guidance_sample: str = param("separate", choices=("separate", "replace"),
+                                 doc="separate: Paper I zero fix + extra sample; replace: Papers F/H")
+    restrict_window: bool = param(True, doc="shrink the acceleration window to feasible steady states first")
+    w_align: float = param(1.5, min=0.0, doc="w_al (Paper H)")
+    w_position: float = param(1.0, min=0.0, doc="w_p, fixed to 1 (Paper F)")
+    w_course: float = param(100.0, min=0.0, doc="w_chi, per rad (Paper F)")
+    w_avoid_moving: float = param(6000.0, min=0.0, doc="w_av,m")
+    w_avoid_static: float = param(30.0, min=0.0, doc="w_av,s")
+    w_tran_speed: float = param(2100.0, min=0.0, doc="w_t,U")
+    w_tran_course: float = param(1050.0, min=0.0, doc="w_t,chi")
+    a_m: tuple[float, float, float] = param((50.0, 150.0, 250.0), min=0.0, doc="collision/safety/margin major axes")
+    b_m: tuple[float, float, float] = param((25.0, 75.0, 125.0), min=0.0, doc="minor axes")
+    d_colregs_m: float = param(100.0, min=0.0, doc="COLREGs starboard expansion")
+    gamma_1: float = param(0.1, min=0.0, max=1.0, doc="obstacle cost gradient parameter")
+    sample_time_s: float = param(1.0, min=0.05, max=10.0, doc="time step of the discretised objective")
+    period_s: float = param(5.0, min=0.1, doc="iteration period (0.2 Hz in the papers)")
+
+    def __post_init__(self):
+        n = len(self.step_times_s)
+        if n < 1 or len(self.n_speed) != n or len(self.n_course) != n:
+            raise ValueError("step_times_s, n_speed and n_course need one entry per level")
+        tr = self.ramp_time_s
+        if not (tr <= self.speed_maneuver_s / 2 and tr <= self.course_maneuver_s / 4):
+            raise ValueError("T_ramp must be <= min(T_U / 2, T_chi / 4) (Paper H Sec. 2.1)")
+        if max(self.speed_maneuver_s, self.course_maneuver_s) > min(self.step_times_s):
+            raise ValueError("manoeuvre lengths must fit in every step time")
+        for t in self.step_times_s:
+            if abs(t / self.sample_time_s - round(t / self.sample_time_s)) > 1e-9:
+                raise ValueError("step times must be integer multiples of sample_time_s")
+        if self.period_s < max(self.speed_maneuver_s, self.course_maneuver_s):
+            raise ValueError("period_s must be >= the manoeuvre lengths so each plan starts at zero yaw rate")
+        if self.period_s > self.step_times_s[0]:
+            raise ValueError("period_s must not exceed the first step time")
+        ShipDomain(self.a_m, self.b_m, self.d_colregs_m, self.gamma_1)
+
+    @property
+    def domain(self) -> ShipDomain:
+        return ShipDomain(self.a_m, self.b_m, self.d_colregs_m, self.gamma_1)
+
+    @property
+    def horizon_s(self) -> float:
+        return float(sum(self.step_times_s))
+
+
+@dataclass(frozen=True)
+class MotionPlan:
+    """A chosen desired velocity trajectory: per level l the start time, start speed and
+    course and the sampled speed/yaw accelerations. Evaluates U_d, U_d', chi_d, r_d, r_d'
+    analytically at any time (held constant after the horizon)."""
+
+    level_start_s: tuple[float, ...]
+    speed0_mps: tuple[float, ...]
+    udot: tuple[float, ...]
+    course0_rad: tuple[float, ...]
+    rdot: tuple[float, ...]
+    speed_maneuver_s: float
+    course_maneuver_s: float
+    ramp_time_s: float
+
+    def arrays(self, t_s):
+        """(U_d, U_d', chi_d, r_d, r_d') at times ``t_s`` (1-D array)."""
+        t = np.atleast_1d(np.asarray(t_s, dtype=float))
+        starts = np.asarray(self.level_start_s)
+        lvl = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
+        trel = np.maximum(t - starts[lvl], 0.0)
+        out = [np.empty_like(t) for _ in range(5)]
+        for lv in range(len(starts)):
+            m = lvl == lv
+            if not m.any():
+                continue
+            acc, du = speed_primitive(trel[m], self.udot[lv], self.speed_maneuver_s, self.ramp_time_s)
+            ra, r, dchi = course_primitive(trel[m], self.rdot[lv], self.course_maneuver_s, self.ramp_time_s)
+            out[0][m] = self.speed0_mps[lv] + du
+            out[1][m] = acc
+            out[2][m] = wrap_pi(self.course0_rad[lv] + dchi)
+            out[3][m] = r
+            out[4][m] = ra
+        return tuple(out)
+
+    def reference(self, t_s: float) -> MotionReference:
+        """The controller's reference at time ``t_s`` (Paper F eq. 6: r_d = chi_d', r_d' = chi_d'')."""
+        u, a, chi, r, ra = (float(v[0]) for v in self.arrays([t_s]))
+        return MotionReference(speed_mps=u, accel_mps2=a, course_rad=chi, course_rate_rps=r, course_accel_rps2=ra)
+
+
+@dataclass(frozen=True)
+class BcmpcResult:
+    """One iteration's outcome. Trajectory arrays are (K, M) over ``times_s`` (M,)."""
+
+    plan: MotionPlan
+    chosen: int
+    all_in_collision: bool
+    switched_speed: bool
+    switched_course: bool
+    times_s: np.ndarray
+    north_m: np.ndarray = field(repr=False)
+    east_m: np.ndarray = field(repr=False)
+    valid: np.ndarray = field(repr=False)
+    cost: np.ndarray = field(repr=False)
+    cost_terms: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def chosen_north_east(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.north_m[self.chosen], self.east_m[self.chosen]
+
+
+@dataclass
+class _Tree:
+    times: np.ndarray  # (M,) absolute
+    u_d: np.ndarray  # (K, M) desired
+    chi_d: np.ndarray
+    u_bar: np.ndarray  # predicted
+    chi_bar: np.ndarray
+    north: np.ndarray
+    east: np.ndarray
+    valid: np.ndarray  # (K,)
+    params: np.ndarray  # (K, B, 4): U0, udot, chi0, rdot per level
+    level_start: np.ndarray  # (B,)
+
+
+class BranchingCourseMpc:
+    """The BC-MPC short-term layer; keeps the previous plan for continuity and the
+    transitional costs."""
+
+    def __init__(self, config: BcmpcConfig, model: VesselModel, grid: OccupancyGrid | None = None):
+        self.config = config
+        self.model = model
+        self.grid = grid
+        self.previous: MotionPlan | None = None
+        self._envelope = SteadyStateEnvelope.of(model)
+        self._los = LosGains(config.lookahead_m, config.along_track_gain, config.los_max_speed_mps,
+                             config.los_epsilon)
+
+    def reset(self) -> None:
+        self.previous = None
+
+    # -- tree ---------------------------------------------------------------
+    def build_tree(self, own: VesselState, traj: DesiredTrajectory, t0: float, u_d0: float, chi_d0: float) -> _Tree:
+        """Paper F Secs. 3.1.1-3.1.2: the B-level tree with the guidance samples."""
+        c = self.config
+        dt = c.sample_time_s
+        eu0, echi0 = initial_errors(own.sog_mps, own.cog_rad, u_d0, chi_d0)
+        # root node: measured velocity and the current input (feedback if known, else steady state)
+        if own.throttle_feedback is not None and own.rudder_feedback is not None:
+            tau0 = np.array([[own.throttle_feedback, own.rudder_feedback]])
+        else:
+            tau0 = steady_state_input(self.model, np.array([own.sog_mps]), np.array([own.yaw_rate_rps]))
+        node_speed = np.array([own.sog_mps])
+        node_yaw = np.array([own.yaw_rate_rps])
+        n_ud0 = np.array([u_d0])
+        n_chid0 = np.array([chi_d0])
+        n_north = np.array([own.north_m])
+        n_east = np.array([own.east_m])
+        n_valid = np.array([True])
+        t_start = t0
+        segs = []
+        starts = []
+        params = np.zeros((1, 0, 4))
+        for lv, step in enumerate(c.step_times_s):
+            starts.append(t_start)
+            m = round(step / dt)
+            t_rel = np.arange(m + 1) * dt
+            # guidance at each node from its predicted pose (eqs. 21-24)
+            pu_node, pchi_node = predicted_velocity(np.array([t_start - t0]), n_ud0[:, None], n_chid0[:, None],
+                                                    eu0, echi0, c.speed_error_tc_s, c.course_error_tc_s)
+            chi_los, u_los = los_guidance(traj, t_start, n_north, n_east, pchi_node[:, 0], self._los)
+            ud_des, rd_des = desired_accelerations(u_los, chi_los, n_ud0, n_chid0, c.speed_maneuver_s,
+                                                   c.course_maneuver_s, c.ramp_time_s)
+            lim = acceleration_limits(self.model, node_speed, node_yaw, tau0, c.ramp_time_s)
+            if c.restrict_window:
+                lim = restrict_to_steady_state(self._envelope, lim, node_speed, n_ud0, c.speed_maneuver_s,
+                                               c.ramp_time_s)
+            us, uv = acceleration_samples(lim.udot_min, lim.udot_max, c.n_speed[lv],
+                                          ud_des if c.n_speed[lv] > 1 else None, c.guidance_sample)
+            rs, rv = acceleration_samples(lim.rdot_min, lim.rdot_max, c.n_course[lv],
+                                          rd_des if c.n_course[lv] > 1 else None, c.guidance_sample)
+            n_nodes, nu, nr = us.shape[0], us.shape[1], rs.shape[1]
+            # primitives (eq. 12-14) for every node x sample
+            _, du = speed_primitive(t_rel, us, c.speed_maneuver_s, c.ramp_time_s)  # (n, nu, m+1)
+            _, r_prof, dchi = course_primitive(t_rel, rs, c.course_maneuver_s, c.ramp_time_s)  # (n, nr, m+1)
+            u_d = n_ud0[:, None, None, None] + du[:, :, None, :]
+            chi_d = n_chid0[:, None, None, None] + dchi[:, None, :, :]
+            u_d, chi_d = np.broadcast_arrays(u_d, chi_d)
+            # steady-state feasibility at the end speed with the peak yaw rate
+            u_end = u_d[..., -1]
+            r_peak = np.broadcast_to((rs * c.ramp_time_s)[:, None, :], u_end.shape)
+            feas = steady_state_feasible(self.model, u_end, r_peak)
+            valid = n_valid[:, None, None] & uv[:, :, None] & rv[:, None, :] & feas
+            # feedback-corrected prediction (eq. 17) and kinematics (eq. 19)
+            u_bar, chi_bar = predicted_velocity(t_start - t0 + t_rel, u_d, chi_d, eu0, echi0,
+                                                c.speed_error_tc_s, c.course_error_tc_s)
+            north, east = integrate_positions(n_north[:, None, None], n_east[:, None, None],
+                                              np.maximum(u_bar, 0.0), chi_bar, dt)
+            k = n_nodes * nu * nr
+            lvl_params = np.stack(np.broadcast_arrays(n_ud0[:, None, None], us[:, :, None],
+                                                      n_chid0[:, None, None], rs[:, None, :]), -1).reshape(k, 4)
+            params = np.concatenate([np.repeat(params, nu * nr, axis=0), lvl_params[:, None, :]], axis=1)
+            segs.append({key: v.reshape(k, m + 1)[:, 1:] for key, v in
+                         (("u_d", u_d), ("chi_d", chi_d), ("u_bar", u_bar), ("chi_bar", chi_bar),
+                          ("north", north), ("east", east))})
+            segs[-1]["fanout"] = nu * nr
+            # leaf nodes for the next level: end of each sub-trajectory, zero yaw rate
+            n_ud0 = u_end.reshape(k)
+            n_chid0 = wrap_pi(chi_d[..., -1].reshape(k))
+            n_north = north[..., -1].reshape(k)
+            n_east = east[..., -1].reshape(k)
+            n_valid = valid.reshape(k)
+            node_speed = np.maximum(u_bar[..., -1].reshape(k), 0.0)
+            node_yaw = np.zeros(k)
+            tau0 = steady_state_input(self.model, node_speed, node_yaw)
+            t_start += step
+        k_leaf = n_valid.shape[0]
+        # assemble leaves: the segment of level l for leaf j is j // (product of later fan-outs)
+        fan = [s["fanout"] for s in segs]
+        arrays = {}
+        for key in ("u_d", "chi_d", "u_bar", "chi_bar", "north", "east"):
+            parts = []
+            for lv, s in enumerate(segs):
+                div = int(np.prod(fan[lv + 1:])) if lv + 1 < len(fan) else 1
+                parts.append(s[key][np.arange(k_leaf) // div])
+            arrays[key] = np.concatenate(parts, axis=1)
+        first = {"u_d": u_d0, "chi_d": chi_d0, "u_bar": own.sog_mps, "chi_bar": own.cog_rad,
+                 "north": own.north_m, "east": own.east_m}
+        for key, v0 in first.items():
+            arrays[key] = np.concatenate([np.full((k_leaf, 1), v0), arrays[key]], axis=1)
+        times = t0 + np.arange(arrays["u_d"].shape[1]) * dt
+        return _Tree(times, arrays["u_d"], arrays["chi_d"], arrays["u_bar"], arrays["chi_bar"], arrays["north"],
+                     arrays["east"], n_valid, params, np.asarray(starts))
+
+    # -- objective ----------------------------------------------------------
+    def objective(self, tree: _Tree, tracks: list[Track] | tuple[Track, ...], traj: DesiredTrajectory,
+                  previous: MotionPlan | None):
+        """Paper H eq. (4) for every leaf; returns (cost (K,), terms dict of (K,) arrays,
+        enters_collision (K,), tran_u (K,), tran_chi (K,))."""
+        c = self.config
+        dt = c.sample_time_s
+        w = np.full(tree.times.shape, dt)
+        w[0] = w[-1] = dt / 2  # trapezoidal weights of the integrals
+        pn, pe, _, _ = traj.sample(tree.times)
+        chi_traj = traj.course(tree.times)
+        align = ((c.w_position * np.hypot(tree.north - pn, tree.east - pe)
+                  + c.w_course * np.abs(wrap_pi(tree.chi_bar - chi_traj))) @ w)  # eq. 28
+        k = tree.valid.shape[0]
+        avoid_m = np.zeros(k)
+        collide = np.zeros(k, dtype=bool)
+        if tracks:
+            on = np.array([[tr.north_m, tr.east_m] for tr in tracks])
+            ov = np.array([[tr.v_north_mps, tr.v_east_mps] for tr in tracks])
+            ot = np.array([tr.time_s for tr in tracks])
+            tt = tree.times[None, :] - ot[:, None]
+            obs_n = on[:, 0, None] + ov[:, 0, None] * tt  # (O, M), constant velocity (eq. 29)
+            obs_e = on[:, 1, None] + ov[:, 1, None] * tt
+            chi_o = np.arctan2(ov[:, 1], ov[:, 0])[:, None, None]
+            x, y = body_frame(tree.north[None] - obs_n[:, None], tree.east[None] - obs_e[:, None], chi_o)
+            # the penalty is zero outside the margin region: evaluate it only on the points inside
+            near = (x * x + y * y) < margin_radius(c.domain) ** 2  # (O, K, M)
+            pen = np.zeros(x.shape)
+            inside = np.zeros(x.shape, dtype=bool)
+            if near.any():
+                pen[near], inside[near] = colregs_penalty(x[near], y[near], c.domain)
+            avoid_m = (pen @ w).sum(axis=0)  # eq. 31 with w_i = 1
+            collide = inside.any(axis=(0, 2))
+        avoid_s = np.zeros(k)
+        if self.grid is not None:
+            occ = self.grid.lookup(tree.north, tree.east)
+            avoid_s = occ @ w  # Paper H eq. 5
+            collide |= (occ >= 100.0).any(axis=1)
+        tran_u = np.zeros(k, dtype=bool)
+        tran_chi = np.zeros(k, dtype=bool)
+        if previous is not None:
+            m1 = round(c.step_times_s[0] / dt) + 1
+            w1 = np.full(m1, dt)
+            w1[0] = w1[-1] = dt / 2
+            pu, _, pchi, _, _ = previous.arrays(tree.times[:m1])
+            e_u = np.abs(tree.u_d[:, :m1] - pu) @ w1  # eqs. 6-8
+            e_chi = np.abs(wrap_pi(tree.chi_d[:, :m1] - pchi)) @ w1
+            if tree.valid.any():
+                eu_min = e_u[tree.valid].min()
+                echi_min = e_chi[tree.valid].min()
+                tran_u = e_u > eu_min + 1e-6 * (1.0 + eu_min)
+                tran_chi = e_chi > echi_min + 1e-6 * (1.0 + echi_min)
+        terms = {"align": c.w_align * align, "avoid_moving": c.w_avoid_moving * avoid_m,
+                 "avoid_static": c.w_avoid_static * avoid_s, "tran_speed": c.w_tran_speed * tran_u,
+                 "tran_course": c.w_tran_course * tran_chi}
+        cost = sum(terms.values())
+        return cost, terms, collide, tran_u, tran_chi
+
+    # -- iteration ----------------------------------------------------------
+    def step(self, own: VesselState, tracks, traj: DesiredTrajectory, time_s: float) -> BcmpcResult:
+        """One BC-MPC iteration at ``time_s``: returns the chosen plan (eq. 26 / Paper H eq. 3)."""
+        if not own.is_finite():
+            raise ValueError("own-ship state has non-finite values; no plan from bad data")
+        prev = self.previous
+        if prev is not None:
+            u_d0, _, chi_d0, _, _ = (float(v[0]) for v in prev.arrays([time_s]))
+        else:
+            u_d0, chi_d0 = own.sog_mps, own.cog_rad
+        tree = self.build_tree(own, traj, time_s, u_d0, chi_d0)
+        cost, terms, collide, tran_u, tran_chi = self.objective(tree, list(tracks), traj, prev)
+        valid = tree.valid
+        if not valid.any():  # cannot happen with the zero sample, but never return nothing
+            valid = np.ones_like(valid)
+        masked = np.where(valid, cost, np.inf)
+        chosen = int(np.argmin(masked))
+        p = tree.params[chosen]
+        c = self.config
+        plan = MotionPlan(tuple(float(s) for s in tree.level_start), tuple(p[:, 0]), tuple(p[:, 1]),
+                          tuple(float(wrap_pi(v)) for v in p[:, 2]), tuple(p[:, 3]), c.speed_maneuver_s,
+                          c.course_maneuver_s, c.ramp_time_s)
+        self.previous = plan
+        return BcmpcResult(plan=plan, chosen=chosen, all_in_collision=bool(collide[valid].all()),
+                           switched_speed=bool(tran_u[chosen]), switched_course=bool(tran_chi[chosen]),
+                           times_s=tree.times, north_m=tree.north, east_m=tree.east, valid=tree.valid,
+                           cost=masked, cost_terms={k2: float(v[chosen]) for k2, v in terms.items()})

@@ -1,0 +1,90 @@
+"""BC-MPC objective terms on hand-made trajectories (Paper F eq. 28, Paper H eqs. 6-8)
+and the tree / iteration contract."""
+
+import numpy as np
+import pytest
+
+from companion.config import CONFIG_DIR
+from companion.model.vessel_model import load_vessel_model
+from companion.planning.bcmpc import BcmpcConfig, BranchingCourseMpc, MotionPlan, _Tree
+from companion.planning.guidance import DesiredTrajectory
+from companion.state import Track, VesselState
+
+MODEL = load_vessel_model(CONFIG_DIR / "vessels" / "provisional.yaml")
+CFG = BcmpcConfig()
+TRAJ = DesiredTrajectory.from_waypoints([(0, 0), (5000, 0)], 5.0)
+TIMES = np.arange(0, 81.0)
+
+
+def hand_tree(north, east, chi, u):
+    k = north.shape[0]
+    return _Tree(TIMES, u, chi, u, chi, north, east, np.ones(k, bool), np.zeros((k, 3, 4)), np.array([0, 20, 50.0]))
+
+
+def straight_plan(speed, course):
+    return MotionPlan((0.0, 20.0, 50.0), (speed,) * 3, (0.0,) * 3, (course,) * 3, (0.0,) * 3, 5.0, 5.0, 1.0)
+
+
+def test_alignment_cost_eq28():
+    on_path = 5.0 * TIMES
+    north = np.stack([on_path, on_path, on_path])
+    east = np.stack([0 * TIMES, 0 * TIMES + 100.0, 0 * TIMES])
+    chi = np.stack([0 * TIMES, 0 * TIMES, 0 * TIMES + 0.1])
+    u = np.full_like(north, 5.0)
+    cost, terms, _, _, _ = BranchingCourseMpc(CFG, MODEL).objective(hand_tree(north, east, chi, u), [], TRAJ, None)
+    assert terms["align"][0] == pytest.approx(0.0, abs=1e-9)
+    assert terms["align"][1] == pytest.approx(CFG.w_align * 100.0 * 80.0)  # w_p = 1, 100 m for 80 s
+    assert terms["align"][2] == pytest.approx(CFG.w_align * CFG.w_course * 0.1 * 80.0)
+    assert cost == pytest.approx(terms["align"])
+
+
+def test_split_transitional_costs_eq6_8():
+    prev = straight_plan(5.0, 0.0)
+    north = np.stack([5.0 * TIMES] * 4)
+    east = np.zeros_like(north)
+    u = np.full_like(north, 5.0)
+    chi = np.zeros_like(north)
+    u[1] = 6.0  # speed changed only
+    chi[2] = 0.3  # course changed only
+    u[3], chi[3] = 6.0, 0.3  # both
+    planner = BranchingCourseMpc(CFG, MODEL)
+    cost, terms, _, tran_u, tran_chi = planner.objective(hand_tree(north, east, chi, u), [], TRAJ, prev)
+    assert list(tran_u) == [False, True, False, True]
+    assert list(tran_chi) == [False, False, True, True]
+    assert terms["tran_speed"][1] == CFG.w_tran_speed and terms["tran_course"][2] == CFG.w_tran_course
+    # the difference only counts over the first step T_1: a change after 20 s costs nothing
+    u2 = np.full((2, TIMES.size), 5.0)
+    u2[1, 30:] = 7.0
+    _, _, _, tran_u2, _ = planner.objective(hand_tree(north[:2], east[:2], chi[:2], u2), [], TRAJ, prev)
+    assert not tran_u2.any()
+
+
+def test_moving_obstacle_prefers_starboard_pass():
+    north = np.stack([5.0 * TIMES] * 2)
+    east = np.stack([0 * TIMES + 80.0, 0 * TIMES - 80.0])  # passing the obstacle on its port / starboard side
+    u = np.full_like(north, 5.0)
+    chi = np.zeros_like(north)
+    # head-on obstacle coming south along east = 0
+    obstacle = Track(1, 0.0, 400.0, 0.0, -2.5, 0.0)
+    _, terms, collide, _, _ = BranchingCourseMpc(CFG, MODEL).objective(hand_tree(north, east, chi, u), [obstacle],
+                                                                       TRAJ, None)
+    # own ship east of a southbound obstacle is on the obstacle's port side: cheaper (rule 14)
+    assert terms["avoid_moving"][0] < terms["avoid_moving"][1]
+    assert not collide[0] and collide[1]  # 80 m on its starboard side is inside the expanded collision region
+
+
+def test_step_returns_continuous_plan_and_flags_unavoidable_collision():
+    planner = BranchingCourseMpc(CFG, MODEL)
+    own = VesselState(0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0)
+    res = planner.step(own, [], TRAJ, 0.0)
+    assert res.valid.sum() > 50 and not res.all_in_collision
+    assert res.plan.reference(0.0).speed_mps == pytest.approx(5.0)
+    assert res.plan.reference(3.0).course_rad == pytest.approx(0.0, abs=1e-9)  # on the path: keep course
+    ref5 = res.plan.reference(5.0)
+    res2 = planner.step(VesselState(5.0, 25.0, 0.0, 5.0, 0.0, 0.0, 0.0), [], TRAJ, 5.0)
+    assert res2.plan.reference(5.0).speed_mps == pytest.approx(ref5.speed_mps)  # continuity of U_d
+    assert not res2.switched_course and not res2.switched_speed
+    # an obstacle sitting on the own ship: every candidate is in its collision region, a plan is still given
+    res3 = planner.step(VesselState(10.0, 50.0, 0.0, 5.0, 0.0, 0.0, 0.0), [Track(1, 10.0, 55.0, 0.0, 0.0, -0.1)],
+                        TRAJ, 10.0)
+    assert res3.all_in_collision and np.isfinite(res3.cost[res3.chosen])

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from companion.model.vessel_model import load_vessel_model
 from companion.config import CONFIG_DIR
+from companion.model.vessel_model import load_vessel_model
 from companion.planning.guidance import DesiredTrajectory, LosGains, desired_accelerations, los_guidance
 from companion.planning.motion_primitives import (
     acceleration_limits,

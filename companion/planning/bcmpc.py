@@ -28,6 +28,7 @@ from companion.planning.motion_primitives import (
     acceleration_limits,
     acceleration_samples,
     course_primitive,
+    pwl_integrals_scalar,
     restrict_to_steady_state,
     speed_primitive,
     steady_state_feasible,
@@ -136,8 +137,19 @@ class MotionPlan:
 
     def reference(self, t_s: float) -> MotionReference:
         """The controller's reference at time ``t_s`` (Paper F eq. 6: r_d = chi_d', r_d' = chi_d'')."""
-        u, a, chi, r, ra = (float(v[0]) for v in self.arrays([t_s]))
-        return MotionReference(speed_mps=u, accel_mps2=a, course_rad=chi, course_rate_rps=r, course_accel_rps2=ra)
+        starts = self.level_start_s
+        lv = 0
+        while lv + 1 < len(starts) and t_s >= starts[lv + 1]:
+            lv += 1
+        trel = max(t_s - starts[lv], 0.0)
+        tr, tu, tc = self.ramp_time_s, self.speed_maneuver_s, self.course_maneuver_s
+        ud, rd = self.udot[lv], self.rdot[lv]
+        a, du, _ = pwl_integrals_scalar(trel, (0.0, tr, tu - tr, tu), (0.0, ud, ud, 0.0))
+        ra, r, dchi = pwl_integrals_scalar(trel, (0.0, tr, 2 * tr, tc - 2 * tr, tc - tr, tc),
+                                           (0.0, rd, 0.0, 0.0, -rd, 0.0))
+        return MotionReference(speed_mps=float(self.speed0_mps[lv] + du), accel_mps2=float(a),
+                               course_rad=float(wrap_pi(float(self.course0_rad[lv] + dchi))),
+                               course_rate_rps=float(r), course_accel_rps2=float(ra))
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ from companion.planning.motion_primitives import (
     SteadyStateEnvelope,
     acceleration_limits,
     pwl_integrals,
+    pwl_integrals_scalar,
     steady_state_feasible,
     steady_state_input,
 )
@@ -88,7 +89,11 @@ class DwPlan:
                 self.yaw_rate0 + ir, ar)
 
     def reference(self, t_s: float) -> MotionReference:
-        u, a, chi, r, ra = (float(v[0]) for v in self.arrays([t_s]))
+        t = max(t_s - self.t0, 0.0)
+        knots = (0.0, self.act_time_s, self.acc_time_s, self.acc_time_s + self.act_time_s)
+        a, du, _ = pwl_integrals_scalar(t, knots, (self.accel0, self.udot, self.udot, 0.0))
+        ra, dr, ddchi = pwl_integrals_scalar(t, knots, (self.yaw_accel0, self.rdot, self.rdot, 0.0))
+        u, chi, r = self.speed0_mps + du, wrap_pi(self.course0_rad + self.yaw_rate0 * t + ddchi), self.yaw_rate0 + dr
         return MotionReference(speed_mps=u, accel_mps2=a, course_rad=chi, course_rate_rps=r, course_accel_rps2=ra)
 
 

@@ -216,3 +216,23 @@ def restrict_to_steady_state(envelope: SteadyStateEnvelope, lim: AccelerationLim
     rd_hi = np.maximum(np.minimum(lim.rdot_max, r_pos / ramp_s), 0.0)
     rd_lo = np.minimum(np.maximum(lim.rdot_min, -r_neg / ramp_s), 0.0)
     return AccelerationLimits(ud_lo, ud_hi, rd_lo, rd_hi)
+
+
+def pwl_integrals_scalar(t: float, knots, values) -> tuple[float, float, float]:
+    """:func:`pwl_integrals` for one time and one profile, in plain Python (the controller
+    samples the reference at 10 Hz; numpy's per-call overhead dominates there)."""
+    c1 = c2 = 0.0
+    for j in range(len(knots) - 1):
+        t0, t1 = knots[j], knots[j + 1]
+        width = t1 - t0
+        y0, y1 = values[j], values[j + 1]
+        slope = (y1 - y0) / width if width > 0 else 0.0
+        if t0 <= t < t1:
+            tau = t - t0
+            return (y0 + slope * tau, c1 + y0 * tau + slope * tau**2 / 2,
+                    c2 + c1 * tau + y0 * tau**2 / 2 + slope * tau**3 / 6)
+        c2 += c1 * width + y0 * width**2 / 2 + slope * width**3 / 6
+        c1 += y0 * width + slope * width**2 / 2
+    if t < knots[0]:
+        return 0.0, 0.0, 0.0
+    return 0.0, c1, c2 + c1 * (t - knots[-1])

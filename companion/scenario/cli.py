@@ -1,0 +1,160 @@
+"""``companion scenario run|suite|campaign``: lock-step scenario runs and reports.
+
+    companion scenario run FILE [--out DIR] [--seed N] [--layer bcmpc|dw] [--sensors truth|ais|radar|radar-raw]
+    companion scenario suite FILE... [--out DIR]           # several files, one Markdown results table
+    companion scenario campaign FILE [--seeds 50] [--layers bcmpc dw] [--sensors radar-raw] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from companion.scenario.format import SENSOR_MODES, load_scenario, with_overrides
+
+
+def add_arguments(parser) -> None:
+    sub = parser.add_subparsers(dest="scenario_cmd", metavar="ACTION", required=True)
+    r = sub.add_parser("run", help="run one scenario and write metrics.json and a figure")
+    r.add_argument("file")
+    r.add_argument("--out", default="out/scenario", help="output folder")
+    r.add_argument("--seed", type=int, default=None)
+    r.add_argument("--layer", choices=("bcmpc", "dw"), default=None)
+    r.add_argument("--sensors", choices=SENSOR_MODES, default=None)
+    r.add_argument("--no-plot", action="store_true")
+    s = sub.add_parser("suite", help="run several scenarios; write a results table (results.md)")
+    s.add_argument("files", nargs="+")
+    s.add_argument("--out", default="out/scenario-suite")
+    s.add_argument("--layer", choices=("bcmpc", "dw"), default=None)
+    s.add_argument("--no-plot", action="store_true")
+    c = sub.add_parser("campaign", help="multi-seed runs of one scenario per layer (robustness study)")
+    c.add_argument("file")
+    c.add_argument("--seeds", type=int, default=50, help="number of seeds (1..N)")
+    c.add_argument("--first-seed", type=int, default=1)
+    c.add_argument("--layers", nargs="+", choices=("bcmpc", "dw"), default=["bcmpc", "dw"])
+    c.add_argument("--sensors", choices=SENSOR_MODES, default=None)
+    c.add_argument("--out", default="out/scenario-campaign")
+
+
+def main(args) -> int:
+    return {"run": _run, "suite": _suite, "campaign": _campaign}[args.scenario_cmd](args)
+
+
+def run_one(sc, out: Path, plot: bool = True, stem: str | None = None) -> dict:
+    from companion.scenario.report import plot as plot_run
+    from companion.scenario.report import write_metrics
+    from companion.scenario.runner import run
+
+    out.mkdir(parents=True, exist_ok=True)
+    stem = stem or f"{sc.name}-{sc.layer}-{sc.sensors.mode}-s{sc.seed}"
+    log = run(sc, keep_candidates_every=12 if plot else 0)
+    m = write_metrics(log, out / f"{stem}.json")
+    if plot:
+        plot_run(log, out / f"{stem}.png")
+    return m
+
+
+def _summary_line(m: dict) -> str:
+    vs = ", ".join(f"{v['name']} {v['min_distance_m']:.1f} m ({v['pass_side']}"
+                   f"{', astern' if v['passed_astern'] else ''})" for v in m["vessels"])
+    return (f"{m['scenario']} [{m['layer']}, {m['sensors']}, seed {m['seed']}]: collision={m['collision']}; {vs}; "
+            f"switches={m['plan_switches']}, reversals={m['course_reversals']}, "
+            f"BC/DW mean {m['compute_ms']['short_term_mean']:.1f} ms")
+
+
+def _run(args) -> int:
+    sc = with_overrides(load_scenario(args.file), seed=args.seed, layer=args.layer, sensors=args.sensors)
+    m = run_one(sc, Path(args.out), plot=not args.no_plot)
+    print(_summary_line(m))
+    return 0
+
+
+def _compliance(m: dict) -> str:
+    flags = [v["rule_13_15_compliant"] for v in m["vessels"] if v["rule_13_15_compliant"] is not None]
+    if not flags:
+        return "N/A"
+    return "Yes" if all(flags) else "No"
+
+
+def _suite(args) -> int:
+    out = Path(args.out)
+    rows = ["| scenario | sensors | rule 13-15 compliance (paper) | min distance per vessel [m] (paper) | "
+            "collision | plan switches | course reversals | mean / max BC-MPC ms |", "|---|---|---|---|---|---|---|---|"]
+    for f in args.files:
+        sc = with_overrides(load_scenario(f), layer=args.layer)
+        m = run_one(sc, out, plot=not args.no_plot, stem=Path(f).stem + f"-{sc.layer}")
+        print(_summary_line(m))
+        ref = sc.paper
+        dists = "; ".join(f"{v['name']} {v['min_distance_m']:.1f}"
+                          + (f" ({ref.min_distance_m[v['name']]:.1f})" if v["name"] in ref.min_distance_m else "")
+                          for v in m["vessels"])
+        comp = _compliance(m) + (f" ({ref.compliance})" if ref.compliance else "")
+        rows.append(f"| {Path(f).stem} | {m['sensors']} | {comp} | {dists} | {m['collision']} | {m['plan_switches']} "
+                    f"| {m['course_reversals']} | {m['compute_ms']['short_term_mean']:.1f} / "
+                    f"{m['compute_ms']['short_term_max']:.1f} |")
+    (out / "results.md").write_text("\n".join(rows) + "\n")
+    print("\n".join(rows))
+    return 0
+
+
+def _campaign(args) -> int:
+    base = load_scenario(args.file)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = {}
+    from companion.scenario.report import metrics
+    from companion.scenario.runner import run
+
+    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
+    for layer in args.layers:
+        runs[layer] = []
+        for i, seed in enumerate(seeds):
+            sc = with_overrides(base, seed=seed, layer=layer, sensors=args.sensors)
+            m = metrics(run(sc, progress=False))
+            runs[layer].append(m)
+            if sys.stderr.isatty():
+                print(f"\r{layer}: {i + 1}/{len(seeds)}", end="", file=sys.stderr, flush=True)
+        if sys.stderr.isatty():
+            print(file=sys.stderr)
+    summary = {layer: summarize(ms) for layer, ms in runs.items()}
+    (out / "campaign.json").write_text(json.dumps({"scenario": base.name, "seeds": seeds, "summary": summary,
+                                                   "runs": runs}, indent=1) + "\n")
+    lines = [f"# Campaign: {base.name}, sensors {args.sensors or base.sensors.mode}, {len(seeds)} seeds", "",
+             "| layer | collisions | entered BC-MPC collision region | entered DW collision circle | "
+             "min distance median [m] (min) | port-to-port | plan switches median (max) | "
+             "course reversals median (max) | track course error std [deg] | mean ms |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for layer, s in summary.items():
+        lines.append(f"| {layer} | {s['collisions']} | {s['entered_bcmpc_collision_region']} | "
+                     f"{s['entered_dw_collision_region']} | {s['min_distance_median_m']:.1f} "
+                     f"({s['min_distance_min_m']:.1f}) | {s['port_to_port']} | {s['plan_switches_median']:.0f} "
+                     f"({s['plan_switches_max']}) | {s['course_reversals_median']:.0f} ({s['course_reversals_max']}) | "
+                     f"{s['track_course_error_std_deg']:.1f} | {s['compute_ms_mean']:.1f} |")
+    (out / "campaign.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+def summarize(ms: list[dict]) -> dict:
+    """Aggregate campaign metrics (first traffic vessel for the per-vessel figures)."""
+    n = len(ms)
+    v0 = [m["vessels"][0] for m in ms]
+    dmin = np.array([v["min_distance_m"] for v in v0])
+    sw = np.array([m["plan_switches"] for m in ms])
+    rv = np.array([m["course_reversals"] for m in ms])
+    errs = [m["track_course_error_deg"]["std"] for m in ms if m["track_course_error_deg"]]
+    return {
+        "runs": n,
+        "collisions": f"{sum(m['collision'] for m in ms)}/{n}",
+        "entered_bcmpc_collision_region": f"{sum(v['entered_bcmpc_collision_region'] for v in v0)}/{n}",
+        "entered_dw_collision_region": f"{sum(v['entered_dw_collision_region'] for v in v0)}/{n}",
+        "port_to_port": f"{sum(v['pass_side'] == 'port-to-port' for v in v0)}/{n}",
+        "min_distance_median_m": float(np.median(dmin)), "min_distance_min_m": float(dmin.min()),
+        "plan_switches_median": float(np.median(sw)), "plan_switches_max": int(sw.max()),
+        "course_reversals_median": float(np.median(rv)), "course_reversals_max": int(rv.max()),
+        "track_course_error_std_deg": float(np.mean(errs)) if errs else float("nan"),
+        "compute_ms_mean": float(np.mean([m["compute_ms"]["short_term_mean"] for m in ms])),
+    }

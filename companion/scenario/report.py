@@ -1,0 +1,198 @@
+"""Scenario metrics (JSON) and figures like the papers' trajectory plots."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from companion.geo import wrap_pi
+from companion.planning.bcmpc import BcmpcConfig
+from companion.planning.dynamic_window import DwConfig
+from companion.planning.ship_domain import ShipDomain, body_frame, colregs_penalty, region_size_at_bearing
+from companion.scenario.runner import RunLog
+
+#: |r_d| above which the reference counts as turning (for course reversals), rad/s (~0.6 deg/s).
+TURN_THRESHOLD_RPS = 0.01
+
+
+def course_reversals(yaw_rate_rps: np.ndarray, threshold: float = TURN_THRESHOLD_RPS) -> int:
+    """Number of changes of turn direction: sign changes between consecutive turning
+    phases (|r| > threshold) of a yaw-rate trace."""
+    signs = np.sign(yaw_rate_rps[np.abs(yaw_rate_rps) > threshold])
+    return int(np.count_nonzero(np.diff(signs))) if signs.size else 0
+
+
+def metrics(log: RunLog) -> dict:
+    """The run's metrics: collision, min distance / CPA per vessel, COLREGs side,
+    path deviation, plan switches, course reversals, compute times."""
+    sc = log.scenario
+    own = log.own
+    dom = BcmpcConfig().domain
+    dw = DwConfig()
+    vessels = []
+    collision = False
+    for i, spec in enumerate(sc.traffic):
+        tr = log.traffic[i]
+        dn, de = own[:, 0] - tr[:, 0], own[:, 1] - tr[:, 1]
+        d = np.hypot(dn, de)
+        k = int(np.argmin(d))
+        x, y = body_frame(dn, de, tr[:, 2])
+        _, inside = colregs_penalty(x, y, dom)
+        # side: target relative bearing from the own ship at CPA; own position in the target frame
+        rel_brg = float(np.degrees(wrap_pi(math.atan2(-de[k], -dn[k]) - own[k, 2])))
+        situation = sc.situations[i] if i < len(sc.situations) else "none"
+        hull = 0.5 * (sc.own_ship.length_m + spec.length_m)
+        hit = bool(d.min() < hull)
+        collision |= hit
+        entered = bool(inside.any())
+        side = "port-to-port" if rel_brg < 0 else "starboard-to-starboard"
+        astern = bool(x[k] < 0)
+        if situation == "head-on":
+            ok: bool | None = rel_brg < 0 and not entered
+        elif situation == "crossing-starboard":
+            ok = astern and not entered
+        elif situation == "overtaking":
+            ok = not entered
+        else:
+            ok = None
+        vessels.append({
+            "name": spec.name, "situation": situation, "min_distance_m": float(d.min()),
+            "time_of_cpa_s": float(log.times_s[k]), "cpa_m": float(d[k]),
+            "target_bearing_at_cpa_deg": rel_brg, "pass_side": side, "passed_astern": astern,
+            "entered_bcmpc_collision_region": entered,
+            "entered_dw_collision_region": bool((d < dw.collision_radius_m).any()),
+            "collision": hit, "rule_13_15_compliant": ok,
+        })
+    pn, pe, _, _ = log.trajectory.sample(log.times_s)
+    chi = log.trajectory.course(log.times_s)
+    cross = -(own[:, 0] - pn) * np.sin(chi) + (own[:, 1] - pe) * np.cos(chi)
+    plans = log.plans
+    comp = np.array([p.compute_s for p in plans]) * 1e3
+    out = {
+        "scenario": sc.name, "layer": log.layer, "sensors": sc.sensors.mode, "seed": sc.seed,
+        "duration_s": float(log.times_s[-1]), "collision": collision, "vessels": vessels,
+        "min_distance_m": min((v["min_distance_m"] for v in vessels), default=None),
+        "path_deviation": {"max_cross_track_m": float(np.max(np.abs(cross))),
+                           "mean_abs_cross_track_m": float(np.mean(np.abs(cross))),
+                           "final_distance_to_trajectory_point_m": float(np.hypot(own[-1, 0] - pn[-1],
+                                                                                  own[-1, 1] - pe[-1]))},
+        "plan_iterations": len(plans),
+        "plan_switches": int(sum(p.switched for p in plans)),
+        "course_reversals": course_reversals(log.reference[:, 2]),
+        "all_candidates_in_collision_iterations": int(sum(p.all_in_collision for p in plans)),
+        "compute_ms": {
+            "short_term_mean": float(comp.mean()) if comp.size else None,
+            "short_term_max": float(comp.max()) if comp.size else None,
+            "controller_mean": float(np.mean(log.controller_s) * 1e3) if log.controller_s else None,
+            "tracker_mean": float(np.mean(log.tracker_s) * 1e3) if log.tracker_s else None,
+        },
+        "track_course_error_deg": ({"std": float(np.std(log.track_course_errors_deg)),
+                                    "p95_abs": float(np.percentile(np.abs(log.track_course_errors_deg), 95))}
+                                   if log.track_course_errors_deg else None),
+        "wall_s": log.wall_s,
+    }
+    return out
+
+
+def write_metrics(log: RunLog, path: Path) -> dict:
+    m = metrics(log)
+    path.write_text(json.dumps(m, indent=2) + "\n")
+    return m
+
+
+def _domain_outline(domain: ShipDomain, k: int, n: int = 121):
+    beta = np.linspace(-np.pi, np.pi, n)
+    d = region_size_at_bearing(beta, domain.a_m[k], domain.b_m[k], domain.b_m[k] + domain.d_colregs_m)
+    return d * np.cos(beta), d * np.sin(beta)  # body frame x (ahead), y (starboard)
+
+
+def plot(log: RunLog, path: Path, mark_every_s: float = 60.0) -> None:
+    """Trajectory figure (east right, north up) with 60 s time marks, ship domains of the
+    targets at the marks, the chosen BC-MPC/DW trajectory at the marks, the chart,
+    and the distance to each target over time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Polygon
+
+    sc = log.scenario
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 6), gridspec_kw={"width_ratios": [1.3, 1]})
+    for poly in sc.chart.polygons:
+        p = np.asarray(poly)
+        ax.add_patch(Polygon(p[:, ::-1], closed=True, fc="#f3d36b", ec="#a08020", zorder=1))
+        if sc.chart.padding_m > 0:
+            from matplotlib.path import Path as MPath
+            ring = MPath(p[:, ::-1])
+            th = np.linspace(0, 2 * np.pi, 24)
+            pad = np.concatenate([v + sc.chart.padding_m * np.column_stack([np.cos(th), np.sin(th)])
+                                  for v in ring.vertices])
+            from scipy.spatial import ConvexHull
+            hull = ConvexHull(pad)
+            ax.plot(*pad[np.append(hull.vertices, hull.vertices[0])].T, color="darkgreen", lw=0.8)
+    pn, pe, _, _ = log.trajectory.sample(log.times_s)
+    ax.plot(pe, pn, "--", color="orange", lw=1, label="desired trajectory")
+    ax.plot(log.own[:, 1], log.own[:, 0], color="tab:blue", lw=2, label=f"own ship ({log.layer})")
+    colors = ["tab:red", "tab:purple", "tab:brown", "tab:olive", "tab:cyan"]
+    dom = BcmpcConfig().domain
+    step = max(1, int(round(mark_every_s / (log.times_s[1] - log.times_s[0]))))
+    marks = range(0, len(log.times_s), step)
+    plan_times = np.array([p.time_s for p in log.plans])
+    for i, spec in enumerate(sc.traffic):
+        tr = log.traffic[i]
+        c = colors[i % len(colors)]
+        ax.plot(tr[:, 1], tr[:, 0], color=c, lw=1.5, label=spec.name)
+        ax.plot(tr[0, 1], tr[0, 0], "o", mfc="none", color=c)
+        d = np.hypot(log.own[:, 0] - tr[:, 0], log.own[:, 1] - tr[:, 1])
+        ax2.plot(log.times_s, d, color=c, label=spec.name)
+        kmin = int(np.argmin(d))
+        for k in list(marks) + [kmin]:
+            for lvl, ls in ((0, "-"), (1, ":")):
+                x, y = _domain_outline(dom, lvl)
+                ch = tr[k, 2]
+                ax.plot(tr[k, 1] + x * np.sin(ch) + y * np.cos(ch), tr[k, 0] + x * np.cos(ch) - y * np.sin(ch), ls,
+                        color=c, lw=0.6, alpha=0.8 if k == kmin else 0.35)
+    for k in marks:
+        t = log.times_s[k]
+        ax.plot(log.own[k, 1], log.own[k, 0], "k*", ms=5)
+        ax.annotate(f"{int(t / 60)}", (log.own[k, 1], log.own[k, 0]), fontsize=7, xytext=(3, 3),
+                    textcoords="offset points")
+        for i in range(len(sc.traffic)):
+            ax.plot(log.traffic[i, k, 1], log.traffic[i, k, 0], "k*", ms=4)
+        if plan_times.size:
+            j = int(np.argmin(np.abs(plan_times - t)))
+            p = log.plans[j]
+            ax.plot(p.chosen_east, p.chosen_north, color="tab:green", lw=0.8, alpha=0.8)
+    # the whole candidate tree once, at the stored plan nearest 60 s before the closest approach
+    stored = [p for p in log.plans if p.candidates_north is not None]
+    if stored and sc.traffic:
+        d_all = np.min([np.hypot(log.own[:, 0] - tr[:, 0], log.own[:, 1] - tr[:, 1]) for tr in log.traffic], axis=0)
+        t_c = log.times_s[int(np.argmin(d_all))] - 60.0
+        p = min(stored, key=lambda q: abs(q.time_s - t_c))
+        ax.plot(p.candidates_east.T, p.candidates_north.T, color="0.55", lw=0.3, alpha=0.5)
+        ax.plot(p.chosen_east, p.chosen_north, color="tab:green", lw=1.5, label=f"chosen at {p.time_s:.0f} s")
+    pts = [log.own[:, :2]] + [tr[:, :2] for tr in log.traffic] + [np.asarray(q) for q in sc.chart.polygons]
+    allp = np.concatenate(pts)
+    pad = 250.0
+    ax.set_xlim(allp[:, 1].min() - pad, allp[:, 1].max() + pad)
+    ax.set_ylim(allp[:, 0].min() - pad, allp[:, 0].max() + pad)
+    ax.plot(log.own[0, 1], log.own[0, 0], "o", mfc="none", color="tab:blue")
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("East [m]")
+    ax.set_ylabel("North [m]")
+    ax.set_title(f"{sc.name}: {log.layer}, sensors {sc.sensors.mode} (marks every {mark_every_s:.0f} s)")
+    ax.legend(fontsize=7, loc="best")
+    ax.grid(alpha=0.3)
+    ax2.axhline(dom.b_m[0], color="r", lw=0.6, ls="--", label="b0 (collision, astern/port)")
+    ax2.axhline(dom.a_m[1], color="y", lw=0.6, ls="--", label="a1 (safety, ahead)")
+    ax2.set_xlabel("time [s]")
+    ax2.set_ylabel("distance [m]")
+    ax2.set_ylim(0, min(1500, ax2.get_ylim()[1]))
+    ax2.legend(fontsize=7)
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,24 @@
+# Paper H Sec. 3.5, scenario 4: overtaking at 8 m/s with a static obstacle blocking the
+# preferred port side, so the OSD1 is passed on its starboard side.
+name: paper-h-scn4-overtaking-static
+description: Overtaking at 8 m/s, static obstacle on the port side, padding 150 m.
+duration_s: 500
+own_ship:
+  north_m: 0
+  east_m: 0
+  course_deg: 0
+  speed_mps: 8
+  trajectory: {waypoints: [[0, 0], [5000, 0]], speed_mps: 8}
+chart:
+  padding_m: 150
+  polygons:
+    - [[1000, -550], [1800, -550], [1800, -250], [1000, -250]]
+traffic:
+  - {name: OSD1, colregs: overtaking, north_m: 700, east_m: 0, course_deg: 0, speed_mps: 2.5, length_m: 12, width_m: 3.5}
+sensors:
+  mode: radar
+  radar: {max_range_m: 3000}
+paper:
+  source: Paper H Table 3, scenario 4 (passed on the OSD1's starboard side)
+  min_distance_m: {static: 115.9, OSD1: 145.3}
+  compliance: "Yes"

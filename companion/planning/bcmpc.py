@@ -197,11 +197,36 @@ class BranchingCourseMpc:
         self.grid = grid
         self.previous: MotionPlan | None = None
         self._envelope = SteadyStateEnvelope.of(model)
+        self._cache: dict = {}
         self._los = LosGains(config.lookahead_m, config.along_track_gain, config.los_max_speed_mps,
                              config.los_epsilon)
 
     def reset(self) -> None:
         self.previous = None
+
+    def _unit_profiles(self, m: int):
+        """Speed and course changes of the unit-acceleration primitives on 0, dt, ..., m dt."""
+        key = ("unit", m)
+        if key not in self._cache:
+            c = self.config
+            t_rel = np.arange(m + 1) * c.sample_time_s
+            _, du = speed_primitive(t_rel, 1.0, c.speed_maneuver_s, c.ramp_time_s)
+            _, _, dchi = course_primitive(t_rel, 1.0, c.course_maneuver_s, c.ramp_time_s)
+            self._cache[key] = (du, dchi)
+        return self._cache[key]
+
+    def _leaf_limits(self, speed_mps):
+        """Eqs. (7)-(8) at leaf nodes (U, r = 0, tau0 = sigma(U, 0)), interpolated from a table
+        over the model's speed domain computed once (0.05 m/s spacing)."""
+        if "leaf" not in self._cache:
+            d = self.model.params.domain
+            u = np.linspace(d.u_min_mps, d.u_max_mps, int((d.u_max_mps - d.u_min_mps) / 0.05) + 1)
+            lim = acceleration_limits(self.model, u, 0.0, steady_state_input(self.model, u, 0.0),
+                                      self.config.ramp_time_s)
+            self._cache["leaf"] = (u, lim)
+        u, lim = self._cache["leaf"]
+        return type(lim)(*(np.interp(speed_mps, u, getattr(lim, f)) for f in
+                           ("udot_min", "udot_max", "rdot_min", "rdot_max")))
 
     # -- tree ---------------------------------------------------------------
     def build_tree(self, own: VesselState, traj: DesiredTrajectory, t0: float, u_d0: float, chi_d0: float) -> _Tree:
@@ -235,7 +260,10 @@ class BranchingCourseMpc:
             chi_los, u_los = los_guidance(traj, t_start, n_north, n_east, pchi_node[:, 0], self._los)
             ud_des, rd_des = desired_accelerations(u_los, chi_los, n_ud0, n_chid0, c.speed_maneuver_s,
                                                    c.course_maneuver_s, c.ramp_time_s)
-            lim = acceleration_limits(self.model, node_speed, node_yaw, tau0, c.ramp_time_s)
+            if lv == 0:  # the root: measured velocity and input (eqs. 7-8)
+                lim = acceleration_limits(self.model, node_speed, node_yaw, tau0, c.ramp_time_s)
+            else:  # leaf nodes: zero yaw rate, steady-state input; tabulated over speed
+                lim = self._leaf_limits(node_speed)
             if c.restrict_window:
                 lim = restrict_to_steady_state(self._envelope, lim, node_speed, n_ud0, c.speed_maneuver_s,
                                                c.ramp_time_s)
@@ -245,8 +273,10 @@ class BranchingCourseMpc:
                                           rd_des if c.n_course[lv] > 1 else None, c.guidance_sample)
             n_nodes, nu, nr = us.shape[0], us.shape[1], rs.shape[1]
             # primitives (eq. 12-14) for every node x sample
-            _, du = speed_primitive(t_rel, us, c.speed_maneuver_s, c.ramp_time_s)  # (n, nu, m+1)
-            _, r_prof, dchi = course_primitive(t_rel, rs, c.course_maneuver_s, c.ramp_time_s)  # (n, nr, m+1)
+            # primitives are linear in the sample (eqs. 12-14): scale the unit profiles
+            unit_du, unit_dchi = self._unit_profiles(m)
+            du = us[..., None] * unit_du  # (n, nu, m+1)
+            dchi = rs[..., None] * unit_dchi  # (n, nr, m+1)
             u_d = n_ud0[:, None, None, None] + du[:, :, None, :]
             chi_d = n_chid0[:, None, None, None] + dchi[:, None, :, :]
             u_d, chi_d = np.broadcast_arrays(u_d, chi_d)
@@ -276,7 +306,6 @@ class BranchingCourseMpc:
             n_valid = valid.reshape(k)
             node_speed = np.maximum(u_bar[..., -1].reshape(k), 0.0)
             node_yaw = np.zeros(k)
-            tau0 = steady_state_input(self.model, node_speed, node_yaw)
             t_start += step
         k_leaf = n_valid.shape[0]
         # assemble leaves: the segment of level l for leaf j is j // (product of later fan-outs)
@@ -313,22 +342,7 @@ class BranchingCourseMpc:
         avoid_m = np.zeros(k)
         collide = np.zeros(k, dtype=bool)
         if tracks:
-            on = np.array([[tr.north_m, tr.east_m] for tr in tracks])
-            ov = np.array([[tr.v_north_mps, tr.v_east_mps] for tr in tracks])
-            ot = np.array([tr.time_s for tr in tracks])
-            tt = tree.times[None, :] - ot[:, None]
-            obs_n = on[:, 0, None] + ov[:, 0, None] * tt  # (O, M), constant velocity (eq. 29)
-            obs_e = on[:, 1, None] + ov[:, 1, None] * tt
-            chi_o = np.arctan2(ov[:, 1], ov[:, 0])[:, None, None]
-            x, y = body_frame(tree.north[None] - obs_n[:, None], tree.east[None] - obs_e[:, None], chi_o)
-            # the penalty is zero outside the margin region: evaluate it only on the points inside
-            near = (x * x + y * y) < margin_radius(c.domain) ** 2  # (O, K, M)
-            pen = np.zeros(x.shape)
-            inside = np.zeros(x.shape, dtype=bool)
-            if near.any():
-                pen[near], inside[near] = colregs_penalty(x[near], y[near], c.domain)
-            avoid_m = (pen @ w).sum(axis=0)  # eq. 31 with w_i = 1
-            collide = inside.any(axis=(0, 2))
+            avoid_m, collide = self._moving_obstacle_cost(tree, tracks, w)
         avoid_s = np.zeros(k)
         if self.grid is not None:
             occ = self.grid.lookup(tree.north, tree.east)
@@ -353,6 +367,39 @@ class BranchingCourseMpc:
                  "tran_course": c.w_tran_course * tran_chi}
         cost = sum(terms.values())
         return cost, terms, collide, tran_u, tran_chi
+
+    def _moving_obstacle_cost(self, tree: _Tree, tracks, w: np.ndarray):
+        """Eq. (31) with w_i = 1 and the penalty of eq. (34), summed per trajectory.
+
+        Only (obstacle, time) pairs whose predicted position is within the margin radius of
+        the tree's bounding box at that time are evaluated, and within them only the
+        points inside the margin radius: the penalty is zero elsewhere."""
+        c = self.config
+        k = tree.valid.shape[0]
+        radius = margin_radius(c.domain)
+        on = np.array([tr.north_m for tr in tracks])
+        oe = np.array([tr.east_m for tr in tracks])
+        ovn = np.array([tr.v_north_mps for tr in tracks])
+        ove = np.array([tr.v_east_mps for tr in tracks])
+        tt = tree.times[None, :] - np.array([tr.time_s for tr in tracks])[:, None]
+        obs_n = on[:, None] + ovn[:, None] * tt  # (O, M), constant velocity (eq. 29)
+        obs_e = oe[:, None] + ove[:, None] * tt
+        n_lo, n_hi = tree.north.min(axis=0), tree.north.max(axis=0)
+        e_lo, e_hi = tree.east.min(axis=0), tree.east.max(axis=0)
+        gap_n = np.maximum(np.maximum(n_lo - obs_n, obs_n - n_hi), 0.0)
+        gap_e = np.maximum(np.maximum(e_lo - obs_e, obs_e - e_hi), 0.0)
+        oi, mi = np.nonzero(gap_n**2 + gap_e**2 < radius**2)
+        if oi.size == 0:
+            return np.zeros(k), np.zeros(k, dtype=bool)
+        dn = tree.north[:, mi] - obs_n[oi, mi]  # (K, P)
+        de = tree.east[:, mi] - obs_e[oi, mi]
+        ki, pi = np.nonzero(dn * dn + de * de < radius**2)
+        chi_o = np.arctan2(ove, ovn)[oi[pi]]
+        x, y = body_frame(dn[ki, pi], de[ki, pi], chi_o)
+        pen, inside = colregs_penalty(x, y, c.domain)
+        avoid = np.bincount(ki, weights=pen * w[mi[pi]], minlength=k)
+        collide = np.bincount(ki, weights=inside, minlength=k) > 0
+        return avoid, collide
 
     # -- iteration ----------------------------------------------------------
     def step(self, own: VesselState, tracks, traj: DesiredTrajectory, time_s: float) -> BcmpcResult:

@@ -88,3 +88,26 @@ def test_step_returns_continuous_plan_and_flags_unavoidable_collision():
     res3 = planner.step(VesselState(10.0, 50.0, 0.0, 5.0, 0.0, 0.0, 0.0), [Track(1, 10.0, 55.0, 0.0, 0.0, -0.1)],
                         TRAJ, 10.0)
     assert res3.all_in_collision and np.isfinite(res3.cost[res3.chosen])
+
+
+def test_pruned_obstacle_cost_equals_full_evaluation():
+    from companion.planning.ship_domain import body_frame, colregs_penalty
+
+    planner = BranchingCourseMpc(CFG, MODEL)
+    own = VesselState(0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0)
+    tree = planner.build_tree(own, TRAJ, 0.0, 5.0, 0.0)
+    rng = np.random.default_rng(3)
+    tracks = [Track(i, 0.0, rng.uniform(100, 900), rng.uniform(-300, 300), rng.uniform(-5, 5), rng.uniform(-5, 5))
+              for i in range(6)]
+    w = np.full(tree.times.shape, CFG.sample_time_s)
+    w[0] = w[-1] = CFG.sample_time_s / 2
+    avoid, collide = planner._moving_obstacle_cost(tree, tracks, w)
+    full = np.zeros(tree.valid.shape)
+    full_in = np.zeros(tree.valid.shape, dtype=bool)
+    for tr in tracks:
+        on, oe = tr.predict(tree.times)
+        x, y = body_frame(tree.north - on, tree.east - oe, tr.course_rad)
+        pen, inside = colregs_penalty(x, y, CFG.domain)
+        full += pen @ w
+        full_in |= inside.any(axis=1)
+    assert np.allclose(avoid, full) and (collide == full_in).all() and full.max() > 0

@@ -58,8 +58,8 @@ def run_one(sc, out: Path, plot: bool = True, stem: str | None = None) -> dict:
 
 
 def _summary_line(m: dict) -> str:
-    vs = ", ".join(f"{v['name']} {v['min_distance_m']:.1f} m ({v['pass_side']}"
-                   f"{', astern' if v['passed_astern'] else ''})" for v in m["vessels"])
+    vs = ", ".join(f"{v['name']} {v['min_distance_m']:.1f} m ({v['pass_side']}, on its {v['own_on_target_side']} "
+                   f"side{', astern' if v['passed_astern'] else ''})" for v in m["vessels"])
     return (f"{m['scenario']} [{m['layer']}, {m['sensors']}, seed {m['seed']}]: collision={m['collision']}; {vs}; "
             f"switches={m['plan_switches']}, reversals={m['course_reversals']}, "
             f"BC/DW mean {m['compute_ms']['short_term_mean']:.1f} ms")
@@ -88,7 +88,7 @@ def _suite(args) -> int:
         m = run_one(sc, out, plot=not args.no_plot, stem=Path(f).stem + f"-{sc.layer}")
         print(_summary_line(m))
         ref = sc.paper
-        dists = "; ".join(f"{v['name']} {v['min_distance_m']:.1f}"
+        dists = "; ".join(f"{v['name']} {v['min_distance_m']:.1f} [{v['own_on_target_side'][0]}]"
                           + (f" ({ref.min_distance_m[v['name']]:.1f})" if v["name"] in ref.min_distance_m else "")
                           for v in m["vessels"])
         comp = _compliance(m) + (f" ({ref.compliance})" if ref.compliance else "")

@@ -54,7 +54,7 @@ def metrics(log: RunLog) -> dict:
             ok: bool | None = rel_brg < 0 and not entered
         elif situation == "crossing-starboard":
             ok = astern and not entered
-        elif situation == "overtaking":
+        elif situation == "overtaking":  # either side is allowed (rule 13); Paper F prefers the port side
             ok = not entered
         else:
             ok = None
@@ -62,6 +62,7 @@ def metrics(log: RunLog) -> dict:
             "name": spec.name, "situation": situation, "min_distance_m": float(d.min()),
             "time_of_cpa_s": float(log.times_s[k]), "cpa_m": float(d[k]),
             "target_bearing_at_cpa_deg": rel_brg, "pass_side": side, "passed_astern": astern,
+            "own_on_target_side": "starboard" if y[k] > 0 else "port",
             "entered_bcmpc_collision_region": entered,
             "entered_dw_collision_region": bool((d < dw.collision_radius_m).any()),
             "collision": hit, "rule_13_15_compliant": ok,

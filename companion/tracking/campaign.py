@@ -26,10 +26,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from companion.geo import wrap_pi
-from companion.sensors.radar import Pose, PoseHistory, compensate
+from companion.state import VesselState
 from companion.tracking.config import TrackingConfig
-from companion.tracking.tracker import Tracker
-from sitl.radar_emitter import OwnPose, RadarEmitter, RadarEmitterConfig
+from companion.tracking.lockstep import LockstepSensors
+from sitl.radar_emitter import RadarEmitterConfig
 from sitl.traffic import Manoeuvre, Traffic, VesselSpec
 
 OWN_SPEED_MPS = 4.0  # Paper D: the ASV held 4 m/s; the target ~5 m/s from >= 900 m
@@ -59,13 +59,16 @@ class Errors:
     pos: list = field(default_factory=list)
     course_deg: list = field(default_factory=list)
     speed: list = field(default_factory=list)
+    course_step_deg: list = field(default_factory=list)  # scan-to-scan change of the course error
+    last: tuple | None = None  # (track id, course error deg) of the previous scan
 
     def summary(self) -> dict[str, float]:
         p, c, s = (np.asarray(v, dtype=float) for v in (self.pos, self.course_deg, self.speed))
         if not len(p):
             return {}
         return {"pos_rmse_m": _rms(p), "course_rmse_deg": _rms(c), "course_std_deg": float(np.std(c)),
-                "speed_rmse_mps": _rms(s), "speed_std_mps": float(np.std(s))}
+                "speed_rmse_mps": _rms(s), "speed_std_mps": float(np.std(s)),
+                "course_jitter_deg": _rms(np.asarray(self.course_step_deg)) if self.course_step_deg else float("nan")}
 
 
 def _rms(a: np.ndarray) -> float:
@@ -93,10 +96,8 @@ def simulate(encounter_targets, duration_s: float, seed: int, tracking: Tracking
     radar = radar or RadarEmitterConfig()
     period = radar.scan_period_s
     traffic = Traffic(encounter_targets)
-    emitter = RadarEmitter(radar, seed=seed)
-    tracker = Tracker(tracking or TrackingConfig())
-    poses = PoseHistory(max_age_s=3 * period)
-    poses.add(Pose(0.0, 0.0, 0.0, 0.0))
+    sensors = LockstepSensors(radar, tracking, seed=seed)
+    tracker = sensors.tracker
     raw, retro = Errors(), Errors()
     covered = eligible = 0
     ids_on_target: list[int] = []
@@ -106,14 +107,13 @@ def simulate(encounter_targets, duration_s: float, seed: int, tracking: Tracking
     trace = []
     turn_hits = {"raw": [], "retro": []}
     n_scans = int(duration_s / period)
-    for k in range(n_scans):
-        t0, t1 = k * period, (k + 1) * period
-        truths = traffic.advance_to(t0)
-        plots = emitter.scan(t0, OwnPose(t0, OWN_SPEED_MPS * t0, 0.0, 0.0, OWN_SPEED_MPS, 0.0), truths)
-        for tp in np.arange(t0 + 0.1, t1 + 1e-9, 0.1):
-            poses.add(Pose(float(tp), OWN_SPEED_MPS * float(tp), 0.0, 0.0))
-        tracker.update_radar(compensate(plots, poses, t1))
+    step_s = period / 24.0
+    for i in range(n_scans * 24 + 1):
+        t1 = i * step_s
+        own = VesselState(t1, OWN_SPEED_MPS * t1, 0.0, OWN_SPEED_MPS, 0.0, 0.0, 0.0)
         truths = traffic.advance_to(t1)
+        if sensors.step(own, truths) is None:
+            continue
         own_n = OWN_SPEED_MPS * t1
         outputs = {"raw": tracker.tracks(t1, retrodiction=False), "retro": tracker.tracks(t1, retrodiction=True)}
         all_confirmed.update(t.track_id for t in outputs["raw"])
@@ -140,7 +140,11 @@ def simulate(encounter_targets, duration_s: float, seed: int, tracking: Tracking
                 continue
             row[col] = math.degrees(best.course_rad)
             errs.pos.append(math.hypot(best.north_m - v.north_m, best.east_m - v.east_m))
-            errs.course_deg.append(math.degrees(wrap_pi(best.course_rad - v.course_rad)))
+            course_err = math.degrees(wrap_pi(best.course_rad - v.course_rad))
+            errs.course_deg.append(course_err)
+            if errs.last is not None and errs.last[0] == best.track_id:
+                errs.course_step_deg.append(course_err - errs.last[1])
+            errs.last = (best.track_id, course_err)
             errs.speed.append(best.speed_mps - v.speed_mps)
             if turn_start_s is not None and t1 >= turn_start_s:
                 past = abs(math.degrees(wrap_pi(best.course_rad - math.radians(turn_from_deg)))) > 45.0
@@ -197,6 +201,7 @@ def run_campaign(seeds: int = 10, tracking: TrackingConfig | None = None, radar:
                 mine.pos += theirs.pos
                 mine.course_deg += theirs.course_deg
                 mine.speed += theirs.speed
+                mine.course_step_deg += theirs.course_step_deg
             cov, elig, changes = cov + r.covered_scans, elig + r.eligible_scans, changes + r.id_changes
             if r.turn_detect_raw_s is not None:
                 det_raw.append(r.turn_detect_raw_s)
@@ -241,19 +246,24 @@ def course_figure(path, seed: int = 0, tracking: TrackingConfig | None = None) -
 
 
 def format_report(summaries: list[ScenarioSummary], false: dict) -> str:
-    lines = ["| scenario | output | pos RMSE m | course RMSE deg | course std deg | speed RMSE m/s | speed std m/s |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| scenario | output | pos RMSE m | course RMSE deg | course std deg | course jitter deg/scan "
+             "| speed RMSE m/s | speed std m/s |",
+             "|---|---|---|---|---|---|---|---|"]
     for s in summaries:
         for name, m in (("PDAF", s.raw), ("retrodicted", s.retro)):
             if m:
                 lines.append(f"| {s.name} | {name} | {m['pos_rmse_m']:.2f} | {m['course_rmse_deg']:.1f} | "
-                             f"{m['course_std_deg']:.1f} | {m['speed_rmse_mps']:.2f} | {m['speed_std_mps']:.2f} |")
-    lines += ["", "| scenario | continuity | id changes | turn detect PDAF s | turn detect retro s | course-std factor |",
-              "|---|---|---|---|---|---|"]
+                             f"{m['course_std_deg']:.1f} | {m['course_jitter_deg']:.1f} | "
+                             f"{m['speed_rmse_mps']:.2f} | {m['speed_std_mps']:.2f} |")
+    lines += ["", "| scenario | continuity | id changes | turn detect PDAF s | turn detect retro s | "
+                  "course-std factor | course-jitter factor |",
+              "|---|---|---|---|---|---|---|"]
     for s in summaries:
-        factor = s.raw.get("course_std_deg", float("nan")) / max(s.retro.get("course_std_deg", float("nan")), 1e-9)
+        nan = float("nan")
+        factor = s.raw.get("course_std_deg", nan) / max(s.retro.get("course_std_deg", nan), 1e-9)
+        jitter = s.raw.get("course_jitter_deg", nan) / max(s.retro.get("course_jitter_deg", nan), 1e-9)
         lines.append(f"| {s.name} | {s.continuity:.3f} | {s.id_changes} | {_f(s.turn_detect_raw_s)} | "
-                     f"{_f(s.turn_detect_retro_s)} | {factor:.2f} |")
+                     f"{_f(s.turn_detect_retro_s)} | {factor:.2f} | {jitter:.2f} |")
     lines += ["", f"False tracks: {false['false_tracks']} in {false['hours']:.2f} h = "
                   f"{false['false_tracks_per_hour']:.2f} per hour at clutter density {false['clutter_density_per_m2']:.1e} /m^2 "
                   f"({false['clutter_plots_per_scan']:.1f} false plots per scan within {false['max_range_m']:.0f} m)."]
@@ -270,11 +280,16 @@ def main(argv=None) -> int:
     parser.add_argument("--hours", type=float, default=1.0, help="clutter-only run length for false tracks")
     parser.add_argument("--window", type=int, default=None, help="override N_s")
     parser.add_argument("--figure", default=None, help="write the course figure (PNG) here")
+    parser.add_argument("--radar-noise", type=float, default=None,
+                        help="emitter position noise std (m); the tracker keeps r from its config")
     args = parser.parse_args(argv)
+    radar = RadarEmitterConfig()
+    if args.radar_noise is not None:
+        radar = replace(radar, position_std_m=args.radar_noise)
     tracking = TrackingConfig()
     if args.window:
         tracking = replace(tracking, retrodiction=replace(tracking.retrodiction, window_scans=args.window))
-    summaries, false = run_campaign(args.seeds, tracking, false_track_hours=args.hours)
+    summaries, false = run_campaign(args.seeds, tracking, radar, false_track_hours=args.hours)
     print(format_report(summaries, false))
     if args.figure:
         course_figure(args.figure, tracking=tracking)

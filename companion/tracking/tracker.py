@@ -14,6 +14,7 @@ vessel was associated with AIS (and kept when its AIS goes silent).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +42,7 @@ class Tracker:
         self.ais: dict[int, AisTarget] = {}
         self._radar_vessel_id: dict[int, int] = {}  # radar key -> public vessel id (after a merge with AIS)
         self._radar_mmsi: dict[int, int] = {}  # radar key -> MMSI remembered after association
+        self._radar_dims: dict[int, tuple] = {}  # radar key -> (length, width) from AIS static data
         self._ais_accepted = 0
         self._ais_out_of_order = 0
         self.time_s: float | None = None
@@ -51,7 +53,7 @@ class Tracker:
         stats = self.manager.update(scan)
         self._advance(scan.time_s)
         live = set(self.manager.tracks)
-        for mapping in (self._radar_vessel_id, self._radar_mmsi):
+        for mapping in (self._radar_vessel_id, self._radar_mmsi, self._radar_dims):
             for key in [k for k in mapping if k not in live]:
                 del mapping[key]
         for target in self.ais.values():
@@ -91,8 +93,9 @@ class Tracker:
         q = self.config.ncv.process_noise_std_mps2
         radar = self.manager.confirmed()
         fresh = [a for a in self.ais.values() if time_s - a.report.time_s <= cfg.ais_fresh_s]
+        fresh_mmsi = {a.mmsi for a in fresh}
         for a in self.ais.values():
-            if a not in fresh:
+            if a.mmsi not in fresh_mmsi:
                 a.radar_key = None
         if not radar or not fresh:
             for a in fresh:
@@ -119,8 +122,15 @@ class Tracker:
         self._radar_mmsi[track.key] = target.mmsi
         radar_id = self._radar_vessel_id.get(track.key, track.track_id)
         vessel_id = radar_id if target.vessel_id is None else min(radar_id, target.vessel_id)
+        for key, other in self.manager.tracks.items():
+            if key != track.key and self._radar_vessel_id.get(key, other.track_id) == vessel_id:
+                vessel_id = radar_id  # that id is carried by another live radar track
+            if key != track.key and self._radar_mmsi.get(key) == target.mmsi:
+                del self._radar_mmsi[key]  # the MMSI moved to this radar track
         target.vessel_id = vessel_id
         self._radar_vessel_id[track.key] = vessel_id
+        if target.report.length_m is not None:
+            self._radar_dims[track.key] = (target.report.length_m, target.report.width_m)
         for other in self.ais.values():  # the MMSI moved to this radar track
             if other is not target and other.radar_key == track.key:
                 other.radar_key = None
@@ -141,7 +151,7 @@ class Tracker:
             if track.status != CONFIRMED and not include_tentative:
                 continue
             x, p = self.manager.output_state(track, time_s, retro)
-            source, length, width = "radar", None, None
+            source, (length, width) = "radar", self._radar_dims.get(track.key, (None, None))
             ais = by_key.get(track.key)
             if ais is not None:
                 xa, pa = ais.state(time_s, cfg, q)
@@ -157,9 +167,12 @@ class Tracker:
                 continue
             key = remembered.get(ais.mmsi)
             if key is not None:
-                if time_s - ais.report.time_s > cfg.ais_fresh_s:
-                    continue  # AIS silent: the radar track carries this vessel (id and MMSI)
-                # fresh AIS that no longer matches the radar track: the MMSI goes with the AIS
+                xa = ais.state(time_s, cfg, q)[0]
+                xr = self.manager.output_state(self.manager.tracks[key], time_s, retro)[0]
+                if (time_s - ais.report.time_s > cfg.ais_fresh_s
+                        or math.hypot(xa[0] - xr[0], xa[2] - xr[2]) < 2.0 * cfg.gate_position_m):
+                    continue  # the radar track carries this vessel (its id and MMSI)
+                # fresh AIS far from the radar track that had its MMSI: the MMSI goes with the AIS
                 del self._radar_mmsi[key]
                 if ais.vessel_id == self._radar_vessel_id.get(key):
                     ais.vessel_id = None
@@ -182,8 +195,7 @@ def _merge_static(new: AisReport, old: AisReport) -> AisReport:
 
 def _make_track(track_id, time_s, x, p, mmsi, source, status, age_s, length_m, width_m) -> Track:
     """Build the immutable Track (state reordered from [pN, vN, pE, vE] to [N, E, vN, vE])."""
-    order = TO_TRACK_ORDER
-    cov = p[np.ix_(order, order)]
+    cov = p[TO_TRACK_ORDER][:, TO_TRACK_ORDER]
     kwargs = {}
     if length_m is not None:
         kwargs["length_m"] = float(length_m)
@@ -191,4 +203,4 @@ def _make_track(track_id, time_s, x, p, mmsi, source, status, age_s, length_m, w
         kwargs["width_m"] = float(width_m)
     return Track(track_id=int(track_id), time_s=float(time_s), north_m=float(x[0]), east_m=float(x[2]),
                  v_north_mps=float(x[1]), v_east_mps=float(x[3]), mmsi=mmsi, source=source, status=status,
-                 age_s=float(age_s), covariance=tuple(tuple(float(v) for v in row) for row in cov), **kwargs)
+                 age_s=float(age_s), covariance=tuple(map(tuple, cov.tolist())), **kwargs)

@@ -150,6 +150,8 @@ def add_arguments(parser) -> None:
                                        "name becomes the UTC start time)")
     parser.add_argument("--output", choices=("direct", "guided"), help="output path (default: from the config)")
     parser.add_argument("--gcs-sysid", type=int, help="send RC overrides as this sysid (default: SYSID_MYGCS)")
+    parser.add_argument("--pipeline", choices=("bcmpc", "dw", "follower"),
+                        help="command source (default: autonomy.pipeline of the config)")
 
 
 def config_from_args(args) -> LinkConfig:
@@ -174,17 +176,28 @@ def _notifier():
 
 
 def main(args) -> int:
+    from companion.autonomy import AutopilotClock, build_source, load_autonomy_config
+
     logging.getLogger("companion").setLevel(min(logging.getLogger().getEffectiveLevel(), logging.INFO))
     cfg = config_from_args(args)
-    source = PlaceholderGuidance(load_follower_config(args.config), cfg.output)
+    autonomy = load_autonomy_config(args.config)  # section autonomy: pipeline bcmpc | dw | follower, clock
+    if args.pipeline:
+        autonomy = dataclasses.replace(autonomy, pipeline=args.pipeline)
+    source = build_source(autonomy, load_follower_config(args.config), cfg.output)
     tlog = args.tlog.replace("{time}", time.strftime("%Y%m%d-%H%M%S", time.gmtime())) if args.tlog else None
-    app = CompanionApp(cfg, source, tlog_path=tlog, notifier=_notifier())
+    clock = AutopilotClock() if autonomy.clock == "autopilot" else time.monotonic
+    app = CompanionApp(cfg, source, tlog_path=tlog, clock=clock, notifier=_notifier())
+    if hasattr(source, "attach"):
+        source.attach(app)
     signal.signal(signal.SIGTERM, app.stop)
     signal.signal(signal.SIGINT, app.stop)
-    log.info("companion: connecting to %s, output %s in %s", cfg.connect, cfg.output, cfg.engage_mode)
+    log.info("companion: connecting to %s, output %s in %s, pipeline %s, clock %s", cfg.connect, cfg.output,
+             cfg.engage_mode, autonomy.pipeline, autonomy.clock)
     try:
-        app.run()
+        app.scheduler.run(max_sleep_s=0.005 if autonomy.clock == "autopilot" else 0.02)
     finally:
         app.shutdown()
+        if hasattr(source, "close"):
+            source.close()
         log.info("companion stopped")
     return 0

@@ -50,3 +50,15 @@ follower:
   speed_gain_per_mps: 0.08
   throttle_per_mps: 0.055
   course_gain_per_rad: 1.2
+
+# The command source of `companion run` (companion/autonomy.py, docs/demo.md).
+autonomy:
+  pipeline: bcmpc                    # bcmpc | dw (tracker + COLREGs + short-term layer + FF-FB-C) | follower (placeholder)
+  clock: monotonic                   # monotonic wall time, or autopilot (time_boot_ms: follows a SITL at a speed-up)
+  tracks_period_s: 1.0               # tracker output + COLREGs labels
+  plan_max_age_periods: 3.0          # an older short-term plan is not followed (the mission leg is, reported)
+  default_speed_mps: 5.0             # legs without DO_CHANGE_SPEED
+  sensor_inputs: false               # also NMEA AIS / radar plots over UDP (ports: config/sensors.yaml inputs)
+  sensors_file: sensors.yaml
+  log_path: null                     # JSON-lines log of plans, references, labels, task stats ('{time}' allowed)
+  log_reference_every: 1

@@ -17,6 +17,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--characterize", action="store_true",
                         help="print the boat's characterisation (top speed, turn rates, (U, r) table) and exit")
     parser.add_argument("--out", default=None, help="with --characterize: folder for the table and figures")
+    parser.add_argument("--scenario", default=None,
+                        help="scenario YAML: own-ship start from it, its traffic with AIS as AIS_VESSEL "
+                             "(sitl/scenario_traffic.py)")
+    parser.add_argument("--ais-udp", default=None, metavar="HOST:PORT", help="with --scenario: also NMEA AIS here")
+    parser.add_argument("--radar-udp", default=None, metavar="HOST:PORT", help="with --scenario: radar plots here")
 
 
 def _parse_home(text: str) -> tuple[float, float]:
@@ -52,7 +57,15 @@ def main(args) -> int:
         lat, lon = _parse_home(args.home)
         config = dataclasses.replace(config, home=dataclasses.replace(config.home, lat_deg=lat, lon_deg=lon))
     try:
-        sim = Simulator(config)
+        if args.scenario:
+            from companion.scenario.format import load_scenario
+            from sitl.scenario_traffic import simulator_for_scenario
+
+            sim, _traffic = simulator_for_scenario(config, load_scenario(args.scenario), ais_udp=args.ais_udp,
+                                                   radar_udp=args.radar_udp)
+            print(f"scenario {args.scenario}: {len(_traffic.scenario.traffic)} traffic vessels")
+        else:
+            sim = Simulator(config)
     except EndpointError as exc:
         print(f"companion sitl: {exc}", file=sys.stderr)
         return 1

@@ -1,0 +1,137 @@
+"""The real onboard pipeline (tracker, COLREGs, BC-MPC, FF-FB-C) in the CompanionApp against the bundled
+SITL over real TCP sockets, with the scenario's traffic reaching the companion as MAVLink AIS_VESSEL.
+
+Lock-step: the simulator and the app advance together on simulation time (like tests/link/harness.py),
+slow tasks inline, so a 200 s encounter takes a few seconds of wall time and is repeatable.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from companion.autonomy import AutonomyConfig, AutonomyPipeline, mission_trajectory
+from companion.link.connection import mavutil
+from companion.link.settings import LinkConfig, load_follower_config
+from companion.run_cli import CompanionApp
+from companion.scenario.format import scenario_from_mapping
+from companion.state import Mission, Waypoint
+from sitl.config import load_sitl_config
+from sitl.mission_server import MissionItem
+from sitl.scenario_traffic import simulator_for_scenario
+
+STEP_S = 0.02
+
+ENCOUNTER = {
+    "name": "it-head-on-crossing",
+    "duration_s": 200,
+    "own_ship": {"north_m": 0, "east_m": 0, "course_deg": 0, "speed_mps": 0,
+                 "trajectory": {"waypoints": [[0, 0], [1400, 0]], "speed_mps": 5}},
+    "traffic": [
+        {"name": "ferry", "colregs": "head-on", "ais_class": "A", "north_m": 1000, "east_m": 0,
+         "course_deg": 180, "speed_mps": 3, "length_m": 30, "width_m": 8},
+        {"name": "trawler", "colregs": "crossing-starboard", "ais_class": "A", "north_m": 700, "east_m": 500,
+         "course_deg": 270, "speed_mps": 3, "length_m": 20, "width_m": 6},
+    ],
+}
+
+
+class Gcs:
+    """The operator: sysid 255 on the SITL's GCS port; collects what the companion tells it."""
+
+    def __init__(self, port: int):
+        self.conn = mavutil.mavlink_connection(f"tcp:127.0.0.1:{port}", source_system=255, source_component=190)
+        self.conn.mav.heartbeat_send(6, 8, 0, 0, 4)
+        self.texts: list[str] = []
+        self.values: dict[str, list[float]] = {}
+
+    def drain(self) -> None:
+        while (m := self.conn.recv_msg()) is not None:
+            if m.get_type() == "STATUSTEXT":
+                self.texts.append(m.text)
+            elif m.get_type() == "NAMED_VALUE_FLOAT":
+                self.values.setdefault(m.name, []).append(m.value)
+
+    def command(self, cmd: int, *p: float) -> None:
+        self.conn.mav.command_long_send(1, 1, cmd, 0, *(list(p) + [0.0] * (7 - len(p))))
+
+
+@pytest.fixture
+def rig(free_tcp_port, tmp_path):
+    sc = scenario_from_mapping(ENCOUNTER)
+    cfg = load_sitl_config()
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port2 = s.getsockname()[1]
+    ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=free_tcp_port, companion_tcp_port=port2, udp_out_port=0)
+    sim, traffic = simulator_for_scenario(dataclasses.replace(cfg, endpoints=ep), sc)
+    link_cfg = dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{port2}")
+    pipeline = AutonomyPipeline(AutonomyConfig(pipeline="bcmpc", log_path=str(tmp_path / "autonomy.jsonl")),
+                                load_follower_config(), "direct")
+    app = CompanionApp(link_cfg, pipeline, clock=lambda: sim.time_s, tlog_path=tmp_path / "it.tlog")
+    app.scheduler.threaded = False  # lock-step: the short-term layer runs inline on simulation time
+    pipeline.attach(app)
+    gcs = Gcs(free_tcp_port)
+    yield sim, traffic, app, pipeline, gcs, sc
+    app.shutdown()
+    pipeline.close()
+    gcs.conn.close()
+    traffic.close()
+    sim.stop()
+
+
+def _run(sim, app, gcs, seconds: float, until=None) -> bool:
+    for _ in range(int(round(seconds / STEP_S))):
+        sim.step(STEP_S)
+        app.scheduler.step()
+        gcs.drain()
+        if until is not None and until():
+            return True
+    return until is None
+
+
+def test_mission_trajectory_follows_the_legs_at_their_speeds():
+    m = Mission((Waypoint(100.0, 0.0, 5.0), Waypoint(100.0, 200.0, 10.0)))
+    traj = mission_trajectory(m, (0.0, 0.0), 10.0, 0, 4.0)
+    assert traj.times_s == pytest.approx((10.0, 30.0, 50.0))
+    n, e, vn, ve = traj.sample(np.array([20.0, 40.0]))
+    assert n == pytest.approx([50.0, 100.0]) and e == pytest.approx([0.0, 100.0])
+    with pytest.raises(ValueError):
+        mission_trajectory(m, (100.0, 200.0), 0.0, 1, 4.0)
+
+
+def test_head_on_and_crossing_over_mavlink_ais(rig):
+    sim, traffic, app, pipeline, gcs, sc = rig
+    items = [MissionItem(0, 2, 178, 0, 1, 0.0, 5.0, -1.0, 0.0, 0, 0, 0.0)]
+    for n, e in sc.own_ship.trajectory.waypoints[1:]:
+        lat, lon, _ = sim.origin.to_geodetic(n, e, 0.0)
+        items.append(MissionItem(0, 3, 16, 0, 1, 0.0, 0.0, 0.0, 0.0, int(round(lat * 1e7)), int(round(lon * 1e7)),
+                                 0.0))
+    sim.mission.set_items(items)
+    assert _run(sim, app, gcs, 20.0, until=lambda: app.session.mission is not None and app.session.output)
+    gcs.command(400, 1.0)  # arm
+    _run(sim, app, gcs, 1.0)
+    gcs.command(176, 1.0, 0.0)  # MANUAL: the engage mode
+    assert _run(sim, app, gcs, 10.0, until=lambda: app.session.supervisor.engaged)
+    _run(sim, app, gcs, sc.duration_s - sim.time_s)
+    truth = traffic.truth_log()
+    d = np.hypot(truth.own[None, :, 0] - truth.traffic[:, :, 0], truth.own[None, :, 1] - truth.traffic[:, :, 1])
+    min_d = d.min(axis=1)
+    # no collision, and well clear of both (the BC-MPC collision region is 150-400 m; hulls touch at ~20 m)
+    assert min_d.min() > 100.0, min_d
+    assert pipeline.counts["ais_vessel"] >= 20 and pipeline.counts["plans"] >= 25
+    assert pipeline.counts["plan_failures"] == 0
+    labels = " ".join(t for t in gcs.texts if "COLREGS" in t)
+    assert "HEAD-ON" in labels and "GIVE-WAY" in labels, gcs.texts
+    assert app.session.supervisor.engaged and app.session.fault is None
+    layer = gcs.values.get("layer", [])
+    assert layer and 3.0 in layer  # BC-MPC in command, seen by the operator
+    # the head-on vessel was passed port to port: own ship east of it at the closest approach
+    k = int(np.argmin(d[0]))
+    assert truth.own[k, 1] > truth.traffic[0, k, 1]
+    assert math.isfinite(pipeline.report()["chi_d"])

@@ -222,8 +222,13 @@ class AutonomyPipeline:
 
         def observed_poll(*args, **kwargs):
             msgs, events = original_poll(*args, **kwargs)
+            heartbeat = False
             for m in msgs:
                 self._observe(m)
+                heartbeat |= m.get_type() == "HEARTBEAT"
+            if heartbeat and hasattr(self.clock, "observe") and link.last_autopilot_heartbeat_s is not None:
+                # the link stamped it before this batch moved the autopilot clock on
+                link.last_autopilot_heartbeat_s = max(link.last_autopilot_heartbeat_s, self.clock())
             return msgs, events
 
         link.poll = observed_poll  # the session has no message hook; see docs/demo.md

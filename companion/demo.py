@@ -1,0 +1,323 @@
+"""``companion demo``: the bundled SITL + the companion process on the default encounter, with a report.
+
+1. The SITL runs in this process (a thread at ``--speedup`` x real time) with the scenario's own-ship
+   start and traffic (``sitl/scenario_traffic.py``; AIS reaches the autopilot link as AIS_VESSEL).
+2. This process is the ground station (sysid 255 on the GCS port): it uploads the scenario's mission
+   leg with the MAVLink mission protocol, arms and selects MANUAL, as an operator does.
+3. ``companion run`` (a separate process, ``clock: autopilot`` so it follows the SITL's time at the
+   speed-up) drives the boat with tracker + COLREGs + BC-MPC + FF-FB-C on the companion port.
+4. When the leg is done or the scenario's duration is over, the operator selects HOLD, the companion
+   is stopped (SIGTERM), and the report is written from the SITL's truth log and the companion's
+   JSON-lines log (``companion/scenario/report.py`` through a RunLog adapter): metrics JSON and PNG.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from companion.config import CONFIG_DIR, ConfigError, read_yaml
+
+DEFAULT_SCENARIO = CONFIG_DIR / "scenarios" / "demo.yaml"
+ENGAGE_TIMEOUT_WALL_S = 60.0
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--out", default="out/demo", help="report folder (default: %(default)s)")
+    parser.add_argument("--scenario", default=str(DEFAULT_SCENARIO), help="scenario YAML (default: %(default)s)")
+    parser.add_argument("--speedup", type=float, default=5.0,
+                        help="SITL speed-up; the companion follows the autopilot's clock (default: %(default)s)")
+    parser.add_argument("--pipeline", choices=("bcmpc", "dw"), default="bcmpc", help="short-term layer")
+    parser.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
+    parser.add_argument("--free-ports", action="store_true",
+                        help="use free TCP ports instead of the SITL's 5760 (GCS) / 5762 (companion)")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class GroundStation:
+    """The operator's ground station: sysid 255, compid 190, on the SITL's GCS port (real TCP)."""
+
+    def __init__(self, port: int):
+        from companion.link.connection import mavutil
+
+        self.mavutil = mavutil
+        self.conn = mavutil.mavlink_connection(f"tcp:127.0.0.1:{port}", source_system=255, source_component=190)
+        self.texts: list[tuple[float, str]] = []
+        self.last_hb = 0.0
+        self.autopilot_seen = False
+        self.pending: list = []
+
+    def pump(self, sim_time_s: float) -> list:
+        """Read everything; heartbeat 1 Hz (wall); STATUSTEXT collected with the SITL time."""
+        if time.monotonic() - self.last_hb > 1.0:
+            self.conn.mav.heartbeat_send(6, 8, 0, 0, 4)  # MAV_TYPE_GCS, MAV_AUTOPILOT_INVALID
+            self.last_hb = time.monotonic()
+        out = []
+        while (m := self.conn.recv_msg()) is not None:
+            kind = m.get_type()
+            if kind == "HEARTBEAT" and m.get_srcSystem() == 1:
+                self.autopilot_seen = True
+            elif kind == "STATUSTEXT":
+                self.texts.append((sim_time_s, m.text))
+            out.append(m)
+        return out
+
+    def wait(self, sim_clock, cond, timeout_s: float, what: str):
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            for m in self.pump(sim_clock()):
+                if cond(m):
+                    return m
+            time.sleep(0.01)
+        raise RuntimeError(f"ground station: timed out waiting for {what}")
+
+    def upload_mission(self, sim_clock, items: list[tuple], timeout_s: float = 30.0) -> None:
+        """MAVLink mission protocol: MISSION_COUNT, answer each MISSION_REQUEST(_INT), MISSION_ACK.
+        ``items``: (frame, command, p1, p2, p3, p4, lat_e7, lon_e7, alt), home first (seq 0)."""
+        mav = self.conn.mav
+        mav.mission_count_send(1, 1, len(items), 0)
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            for m in self.pump(sim_clock()):
+                kind = m.get_type()
+                if kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST") and m.get_srcSystem() == 1:
+                    f, cmd, p1, p2, p3, p4, x, y, z = items[m.seq]
+                    mav.mission_item_int_send(1, 1, m.seq, f, cmd, 0, 1, p1, p2, p3, p4, x, y, z, 0)
+                elif kind == "MISSION_ACK" and m.get_srcSystem() == 1:
+                    if m.type != 0:
+                        raise RuntimeError(f"mission upload refused (MAV_MISSION_RESULT {m.type})")
+                    return
+            time.sleep(0.005)
+        raise RuntimeError("mission upload timed out")
+
+    def command(self, cmd: int, *params: float) -> None:
+        self.conn.mav.command_long_send(1, 1, cmd, 0, *(list(params) + [0.0] * (7 - len(params))))
+
+    def arm(self) -> None:
+        self.command(400, 1.0)
+
+    def set_mode(self, name: str) -> None:
+        number = {v: k for k, v in self.mavutil.mode_mapping_rover.items()}[name]
+        self.command(176, 1.0, float(number))
+
+    def close(self) -> None:
+        self.conn.close()
+
+
+def mission_items(origin, scenario) -> list[tuple]:
+    """The scenario's desired trajectory as a ground station's mission: home, DO_CHANGE_SPEED, waypoints."""
+    lat0, lon0 = origin.lat_deg, origin.lon_deg
+    items = [(0, 16, 0.0, 0.0, 0.0, 0.0, int(round(lat0 * 1e7)), int(round(lon0 * 1e7)), 0.0)]
+    tr = scenario.own_ship.trajectory
+    items.append((2, 178, 1.0, tr.speed_mps, -1.0, 0.0, 0, 0, 0.0))  # DO_CHANGE_SPEED (ground speed)
+    for n, e in tr.waypoints[1:]:
+        lat, lon, _ = origin.to_geodetic(n, e, 0.0)
+        items.append((3, 16, 0.0, 0.0, 0.0, 0.0, int(round(float(lat) * 1e7)), int(round(float(lon) * 1e7)), 0.0))
+    return items
+
+
+def _companion_config(out: Path, port: int, pipeline: str) -> Path:
+    """config/companion.yaml with the demo's link, pipeline, autopilot clock and log path."""
+    data = read_yaml(CONFIG_DIR / "companion.yaml")
+    data["link"]["connect"] = f"tcp:127.0.0.1:{port}"
+    data.setdefault("autonomy", {})
+    data["autonomy"].update(pipeline=pipeline, clock="autopilot", log_path=str(out / "autonomy.jsonl"))
+    path = out / "companion.yaml"
+    path.write_text("# written by companion demo\n" + yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def read_autonomy_log(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    out = []
+    for line in path.read_text().splitlines():
+        try:
+            out.append(json.loads(line))
+        except json.JSONDecodeError:
+            continue  # a line cut by a kill
+    return out
+
+
+def run_log_from(scenario, pipeline: str, truth, records: list[dict], engage_time_s: float | None, wall_s: float):
+    """Adapter: the SITL truth log + the companion's JSON-lines log -> companion.scenario.runner.RunLog."""
+    from companion.planning.guidance import DesiredTrajectory
+    from companion.scenario.runner import PlanRecord, RunLog
+    from companion.state import Track
+
+    t = truth.times_s
+    refs = [r for r in records if r["kind"] == "ref"]
+    ref = np.zeros((t.size, 3))
+    if refs:
+        rt = np.array([r["t"] for r in refs])
+        for j, key in enumerate(("U_d", "chi_d", "r_d")):
+            vals = np.array([r[key] for r in refs], dtype=float)
+            if key == "chi_d":
+                vals = np.unwrap(vals)
+            ref[:, j] = np.interp(t, rt, vals, left=np.nan, right=np.nan)
+        ref[:, 1] = (ref[:, 1] + np.pi) % (2 * np.pi) - np.pi
+        ref = np.nan_to_num(ref, nan=0.0)
+    tr = scenario.own_ship.trajectory
+    traj = DesiredTrajectory.from_waypoints(tr.waypoints, tr.speed_mps, engage_time_s or 0.0)
+    track_recs = [r for r in records if r["kind"] == "tracks"]
+    track_times = np.array([r["t"] for r in track_recs]) if track_recs else np.zeros(0)
+    plans = []
+    for r in records:
+        if r["kind"] != "plan":
+            continue
+        tracks = ()
+        if track_times.size:
+            k = int(np.clip(np.searchsorted(track_times, r["plan_t"], side="right") - 1, 0, track_times.size - 1))
+            tracks = tuple(Track(x["id"], track_recs[k]["t"], x["n"], x["e"], x["vn"], x["ve"], mmsi=x["mmsi"],
+                                 source=x["src"]) for x in track_recs[k]["tracks"])
+        plans.append(PlanRecord(r["plan_t"], tracks, np.asarray(r["north"]), np.asarray(r["east"]),
+                                r["all_in_collision"], r["switched"], r["compute_ms"] / 1e3))
+    log = RunLog(scenario, pipeline, t, truth.own, truth.traffic, ref, traj, plans)
+    log.wall_s = wall_s
+    return log
+
+
+def main(args) -> int:
+    from companion.scenario.format import load_scenario
+    from companion.scenario.report import metrics, plot
+    from sitl.config import load_sitl_config
+    from sitl.mavlink_endpoints import EndpointError
+    from sitl.scenario_traffic import simulator_for_scenario
+
+    if args.speedup <= 0:
+        raise ConfigError(f"--speedup must be > 0, got {args.speedup}")
+    wall0 = time.monotonic()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in ("autonomy.jsonl", "companion.tlog", "companion.log"):
+        (out / stale).unlink(missing_ok=True)
+    sc = load_scenario(args.scenario)
+    duration = args.duration or sc.duration_s
+    cfg = load_sitl_config()
+    if args.free_ports:
+        cfg = dataclasses.replace(cfg, endpoints=dataclasses.replace(
+            cfg.endpoints, gcs_tcp_port=_free_port(), companion_tcp_port=_free_port(), udp_out_port=0))
+    try:
+        sim, traffic = simulator_for_scenario(cfg, sc)
+    except EndpointError as exc:
+        print(f"companion demo: {exc} (another SITL running? try --free-ports)", file=sys.stderr)
+        return 1
+    ports = sim.ports
+    print(f"demo: scenario {sc.name} ({len(sc.traffic)} vessels, {duration:.0f} s simulated), SITL x{args.speedup:g}, "
+          f"GCS port {ports['gcs']}, companion port {ports['companion']}, pipeline {args.pipeline}", flush=True)
+    sim.start(args.speedup)
+    companion_cfg = _companion_config(out, ports["companion"], args.pipeline)
+    log_file = (out / "companion.log").open("w")
+    proc = subprocess.Popen([sys.executable, "-m", "companion.cli", "-v", "run", "--config", str(companion_cfg),
+                             "--tlog", str(out / "companion.tlog")], stdout=log_file, stderr=subprocess.STDOUT,
+                            env=dict(os.environ))
+    gcs = GroundStation(ports["gcs"])
+    clock = lambda: sim.time_s  # noqa: E731
+    engage_t = None
+    end_reason = "duration"
+    try:
+        gcs.wait(clock, lambda m: m.get_type() == "HEARTBEAT" and m.get_srcSystem() == 1, 20.0, "the autopilot")
+        gcs.upload_mission(clock, mission_items(sim.origin, sc))
+        print(f"demo: mission uploaded by the ground station at t={sim.time_s:.1f} s", flush=True)
+        gcs.wait(clock, lambda m: m.get_type() == "STATUSTEXT" and "CMP: mission" in m.text, ENGAGE_TIMEOUT_WALL_S,
+                 "the companion to download the mission")
+        gcs.arm()
+        gcs.wait(clock, lambda m: m.get_type() == "COMMAND_ACK" and m.command == 400, 10.0, "the arming ack")
+        gcs.set_mode("MANUAL")
+        gcs.wait(clock, lambda m: m.get_type() == "STATUSTEXT" and "CMP: engaged" in m.text, ENGAGE_TIMEOUT_WALL_S,
+                 "the companion to engage")
+        engage_t = sim.time_s
+        print(f"demo: armed, MANUAL, companion engaged at t={engage_t:.1f} s", flush=True)
+        next_print = 0.0
+        tty = sys.stdout.isatty()
+        while sim.time_s < duration:
+            for m in gcs.pump(sim.time_s):
+                if m.get_type() == "STATUSTEXT" and "mission complete" in m.text:
+                    end_reason = "mission leg done"
+            if end_reason != "duration":
+                break
+            if proc.poll() is not None:
+                end_reason = f"companion exited with {proc.returncode}"
+                break
+            if any("disengaged" in text for _, text in gcs.texts):
+                end_reason = "companion disengaged"
+                break
+            if time.monotonic() >= next_print:
+                if tty:
+                    print(f"\rdemo: t={sim.time_s:6.1f} / {duration:.0f} s", end="", flush=True)
+                    next_print = time.monotonic() + 2.0
+                else:
+                    print(f"demo: t={sim.time_s:6.1f} / {duration:.0f} s", flush=True)
+                    next_print = time.monotonic() + 30.0
+            time.sleep(0.02)
+        print(f"{chr(13) if tty else ''}demo: t={sim.time_s:6.1f} s, stopping ({end_reason})", flush=True)
+        gcs.set_mode("HOLD")
+        gcs.pump(sim.time_s)
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGTERM)
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            gcs.pump(sim.time_s)
+            time.sleep(0.02)
+        sim.stop()
+        traffic.close()
+        gcs.close()
+        log_file.close()
+    wall_s = time.monotonic() - wall0
+    records = read_autonomy_log(out / "autonomy.jsonl")
+    truth = traffic.truth_log()
+    log = run_log_from(sc, args.pipeline, truth, records, engage_t, wall_s)
+    m = metrics(log)
+    stats = next((r for r in reversed(records) if r["kind"] == "stats"), None)
+    labels = [{"t": round(t, 1), "text": text[5:]} for t, text in gcs.texts if text.startswith("CMP: COLREGS")]
+    m.update({
+        "source": "companion run over MAVLink against the bundled SITL (companion demo)",
+        "end_reason": end_reason, "engaged_at_s": engage_t, "speedup": args.speedup,
+        "companion_exit_code": proc.returncode,
+        "colregs_labels_seen": labels,
+        "colregs_labels_set": sorted({x["text"].split()[2] for x in labels if len(x["text"].split()) > 2}),
+        "operator_messages": [f"{t:.1f} {text}" for t, text in gcs.texts if text.startswith("CMP:")],
+        "scheduler_stats_ms": stats["tasks"] if stats else None,
+        "pipeline_counts": stats["counts"] if stats else None,
+        "ais_vessel_sent_by_sitl": traffic.sent["ais_vessel"],
+    })
+    if stats:
+        st = stats["tasks"].get(f"shortterm_{args.pipeline}", {})
+        m["compute_ms"].update({"short_term_p99": st.get("p99_ms"), "short_term_deadline_misses": st.get("misses"),
+                                "controller_task_mean": stats["tasks"]["controller"]["mean_ms"],
+                                "controller_task_p99": stats["tasks"]["controller"]["p99_ms"],
+                                "tracks_colregs_task_mean": stats["tasks"]["tracks"]["mean_ms"]})
+    (out / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
+    plot(log, out / "demo.png")
+    print(f"demo: report in {out}/metrics.json and {out}/demo.png (companion log {out}/companion.log, "
+          f"tlog {out}/companion.tlog, pipeline log {out}/autonomy.jsonl)")
+    for v in m["vessels"]:
+        print(f"  {v['name']:<10} ({v['situation']}): min distance {v['min_distance_m']:.1f} m at t="
+              f"{v['time_of_cpa_s']:.0f} s, {v['pass_side']}, rule 13-15 compliant: {v['rule_13_15_compliant']}")
+    print(f"  collision: {'YES' if m['collision'] else 'no'}; COLREGs labels: {', '.join(m['colregs_labels_set'])}; "
+          f"plan switches {m['plan_switches']}; short-term mean {m['compute_ms']['short_term_mean'] or math.nan:.1f} "
+          f"ms; wall time {wall_s:.0f} s")
+    ok = engage_t is not None and not m["collision"] and end_reason in ("duration", "mission leg done")
+    return 0 if ok else 1

@@ -78,6 +78,9 @@ class AutonomyConfig:
                                    doc="tracker output + COLREGs interpreter period (AIS/radar arrive in between)")
     plan_max_age_periods: float = param(3.0, min=1.0, max=20.0,
                                         doc="a plan older than this many short-term periods is not followed")
+    min_plan_speed_mps: float = param(1.0, min=0.0, max=10.0,
+                                      doc="below this own speed the short-term layer is not run (its plans from "
+                                          "near rest are erratic); the controller follows the leg, reported")
     default_speed_mps: float = param(5.0, min=0.1, max=30.0, doc="desired speed of legs without DO_CHANGE_SPEED")
     sensor_inputs: bool = param(False, doc="also read NMEA AIS and radar plots over UDP (ports from sensors_file)")
     sensors_file: str = param("sensors.yaml", doc="SensorInputConfig (section inputs), relative to config/")
@@ -169,6 +172,7 @@ class AutonomyPipeline:
         self.model = load_vessel_model(control_cfg.vessel_path())
         self.controller = VesselController(self.model, control_cfg)
         self.control_period_s = control_cfg.period_s
+        self.accel_mps2 = control_cfg.reference_filter.speed_accel_max_mps2
         self.short_term = make_layer(self.model, cfg.pipeline, None, config_dir)
         self.period_s = float(self.short_term.config.period_s)
         self.tracker = Tracker(load_tracking_config(config_dir / "tracking.yaml"))
@@ -355,6 +359,12 @@ class AutonomyPipeline:
     def _rebuild_trajectory(self, state: VesselState, now: float) -> None:
         m = self._mission
         idx = max(self.follower.index, 0)
+        if idx < len(m.waypoints):
+            # lead-in: the path particle waits while the boat accelerates to the leg speed at the reference
+            # filter's acceleration, so p_d(t) does not run away from a boat engaged at low speed
+            wp = m.waypoints[idx]
+            u_leg = wp.speed_mps if wp.speed_mps else self.cfg.default_speed_mps
+            now += max(0.0, u_leg - state.sog_mps) / (2.0 * self.accel_mps2)
         try:
             self._trajectory = mission_trajectory(m, (state.north_m, state.east_m), now, idx,
                                                   self.cfg.default_speed_mps)
@@ -372,6 +382,9 @@ class AutonomyPipeline:
             why = "not engaged" if not engaged else "no mission leg" if traj is None else \
                 "no own-ship state" if own is None else "mission complete"
             return ShortTermOutcome(release, None, None, None, 0.0, idle=why)
+        if own.sog_mps < self.cfg.min_plan_speed_mps:
+            return ShortTermOutcome(release, None, None, None, 0.0,
+                                    idle=f"own speed {own.sog_mps:.1f} m/s below {self.cfg.min_plan_speed_mps:g} m/s")
         t0 = time.perf_counter()
         try:
             self.short_term.previous = self._plan  # continue from the plan the controller follows
@@ -444,6 +457,8 @@ class AutonomyPipeline:
             out = self.controller.step_reference(self._cstate, state, ref, dt)
         else:
             why = "no plan yet" if self._plan is None else f"plan {now - self._plan_time_s:.0f} s old"
+            if state.sog_mps < self.cfg.min_plan_speed_mps:
+                why = f"own speed below {self.cfg.min_plan_speed_mps:g} m/s"
             self._set_mode("leg", f"short-term {self.cfg.pipeline} unavailable ({why}): following the mission leg")
             out = self.controller.step_setpoint(self._cstate, state, Setpoint(leg.speed_d_mps,
                                                                                course_rad=leg.course_d_rad), dt)

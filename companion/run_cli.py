@@ -172,7 +172,10 @@ def _notifier():
         return None
     import sdnotify
 
-    return sdnotify.SystemdNotifier()
+    notifier = sdnotify.SystemdNotifier()
+    if notifier.socket is not None:  # a notify socket nobody reads must never block the controller
+        notifier.socket.setblocking(False)
+    return notifier
 
 
 def main(args) -> int:

@@ -135,3 +135,59 @@ def test_head_on_and_crossing_over_mavlink_ais(rig):
     k = int(np.argmin(d[0]))
     assert truth.own[k, 1] > truth.traffic[0, k, 1]
     assert math.isfinite(pipeline.report()["chi_d"])
+
+
+def _udp_port() -> int:
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_nmea_ais_and_radar_plots_over_udp_reach_the_tracker(free_tcp_port, tmp_path):
+    """sensor_inputs: NMEA AIVDM and radar plot datagrams from the SITL's emitters over real UDP sockets;
+    the radar-only vessel is tracked with motion compensation, the AIS vessel keeps its MMSI."""
+    ais_port, radar_port = _udp_port(), _udp_port()
+    sensors = tmp_path / "sensors.yaml"
+    sensors.write_text(f"inputs: {{ais_udp_port: {ais_port}, radar_udp_port: {radar_port}, bind_host: 127.0.0.1}}\n")
+    sc = scenario_from_mapping({
+        "name": "udp-sensors", "duration_s": 60,
+        "own_ship": {"speed_mps": 0, "trajectory": {"waypoints": [[0, 0], [1000, 0]], "speed_mps": 5}},
+        "traffic": [{"name": "rib", "ais_class": "none", "north_m": 600, "east_m": 300, "course_deg": 270,
+                     "speed_mps": 4, "length_m": 8},
+                    {"name": "coaster", "ais_class": "A", "mmsi": 257999001, "north_m": 900, "east_m": -400,
+                     "course_deg": 90, "speed_mps": 5, "length_m": 40}],
+        "sensors": {"mode": "radar", "radar": {"clutter_density_per_m2": 1e-6}}})
+    cfg = load_sitl_config()
+    ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=0, companion_tcp_port=free_tcp_port, udp_out_port=0)
+    sim, traffic = simulator_for_scenario(dataclasses.replace(cfg, endpoints=ep), sc, ais_mavlink=False,
+                                          ais_udp=f"127.0.0.1:{ais_port}", radar_udp=f"127.0.0.1:{radar_port}")
+    pipeline = AutonomyPipeline(AutonomyConfig(sensor_inputs=True, sensors_file=str(sensors)),
+                                load_follower_config(), "direct")
+    app = CompanionApp(dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{free_tcp_port}"), pipeline,
+                       clock=lambda: sim.time_s)
+    app.scheduler.threaded = False
+    pipeline.attach(app)
+    lat, lon, _ = sim.origin.to_geodetic(1000.0, 0.0, 0.0)
+    sim.mission.set_items([MissionItem(0, 3, 16, 0, 1, 0.0, 0.0, 0.0, 0.0, int(round(lat * 1e7)),
+                                       int(round(lon * 1e7)), 0.0)])
+    try:
+        for _ in range(int(60.0 / STEP_S)):
+            sim.step(STEP_S)
+            app.scheduler.step()
+        assert pipeline.counts["radar_scans"] >= 15 and pipeline.counts["ais_nmea"] >= 3
+        assert pipeline.counts["ais_vessel"] == 0  # nothing came over MAVLink in this run
+        truth = {v.name: v for v in traffic.traffic.truths}
+        tracks = pipeline.tracker.tracks(sim.time_s)
+        rib = [t for t in tracks if math.hypot(t.north_m - truth["rib"].north_m, t.east_m - truth["rib"].east_m) < 40]
+        assert rib and rib[0].mmsi is None and rib[0].source == "radar"
+        assert abs(rib[0].speed_mps - 4.0) < 1.5
+        coaster = [t for t in tracks if t.mmsi == 257999001]
+        assert coaster and math.hypot(coaster[0].north_m - truth["coaster"].north_m,
+                                      coaster[0].east_m - truth["coaster"].east_m) < 40
+    finally:
+        app.shutdown()
+        pipeline.close()
+        traffic.close()
+        sim.stop()

@@ -40,6 +40,15 @@ from companion.planning.ship_domain import ShipDomain, body_frame, colregs_penal
 from companion.state import MotionReference, Track, VesselState
 
 
+def checked_tracks(tracks) -> list[Track]:
+    """The tracks as a list; a track with a non-finite position or velocity is an error."""
+    out = list(tracks)
+    for tr in out:
+        if not all(np.isfinite([tr.time_s, tr.north_m, tr.east_m, tr.v_north_mps, tr.v_east_mps])):
+            raise ValueError(f"track {tr.track_id} has non-finite values; no plan from bad data")
+    return out
+
+
 @dataclass(frozen=True)
 class BcmpcConfig:
     """BC-MPC tuning; defaults are Paper H Table 2, the rest from Paper F Table 2."""
@@ -406,13 +415,14 @@ class BranchingCourseMpc:
         """One BC-MPC iteration at ``time_s``: returns the chosen plan (eq. 26 / Paper H eq. 3)."""
         if not own.is_finite():
             raise ValueError("own-ship state has non-finite values; no plan from bad data")
+        tracks = checked_tracks(tracks)
         prev = self.previous
         if prev is not None:
             u_d0, _, chi_d0, _, _ = (float(v[0]) for v in prev.arrays([time_s]))
         else:
             u_d0, chi_d0 = own.sog_mps, own.cog_rad
         tree = self.build_tree(own, traj, time_s, u_d0, chi_d0)
-        cost, terms, collide, tran_u, tran_chi = self.objective(tree, list(tracks), traj, prev)
+        cost, terms, collide, tran_u, tran_chi = self.objective(tree, tracks, traj, prev)
         valid = tree.valid
         if not valid.any():  # cannot happen with the zero sample, but never return nothing
             valid = np.ones_like(valid)

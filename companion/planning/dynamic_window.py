@@ -25,6 +25,7 @@ import numpy as np
 from companion.config import param
 from companion.geo import wrap_pi
 from companion.model.vessel_model import VesselModel
+from companion.planning.bcmpc import checked_tracks
 from companion.planning.guidance import DesiredTrajectory, LosGains, los_guidance
 from companion.planning.motion_primitives import (
     SteadyStateEnvelope,
@@ -131,6 +132,7 @@ class DynamicWindow:
         c = self.config
         if not own.is_finite():
             raise ValueError("own-ship state has non-finite values; no plan from bad data")
+        tracks = checked_tracks(tracks)
         if self.previous is not None:
             u0, a0, chi0, r0, ra0 = (float(v[0]) for v in self.previous.arrays([time_s]))
         else:

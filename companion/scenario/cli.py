@@ -60,6 +60,8 @@ def run_one(sc, out: Path, plot: bool = True, stem: str | None = None) -> dict:
 def _summary_line(m: dict) -> str:
     vs = ", ".join(f"{v['name']} {v['min_distance_m']:.1f} m ({v['pass_side']}, on its {v['own_on_target_side']} "
                    f"side{', astern' if v['passed_astern'] else ''})" for v in m["vessels"])
+    if m["static_min_distance_m"] is not None:
+        vs += f"; static obstacles {m['static_min_distance_m']:.1f} m"
     return (f"{m['scenario']} [{m['layer']}, {m['sensors']}, seed {m['seed']}]: collision={m['collision']}; {vs}; "
             f"switches={m['plan_switches']}, reversals={m['course_reversals']}, "
             f"BC/DW mean {m['compute_ms']['short_term_mean']:.1f} ms")
@@ -91,6 +93,9 @@ def _suite(args) -> int:
         dists = "; ".join(f"{v['name']} {v['min_distance_m']:.1f} [{v['own_on_target_side'][0]}]"
                           + (f" ({ref.min_distance_m[v['name']]:.1f})" if v["name"] in ref.min_distance_m else "")
                           for v in m["vessels"])
+        if m["static_min_distance_m"] is not None:
+            dists += f"; static {m['static_min_distance_m']:.1f}" + (
+                f" ({ref.min_distance_m['static']:.1f})" if "static" in ref.min_distance_m else "")
         comp = _compliance(m) + (f" ({ref.compliance})" if ref.compliance else "")
         rows.append(f"| {Path(f).stem} | {m['sensors']} | {comp} | {dists} | {m['collision']} | {m['plan_switches']} "
                     f"| {m['course_reversals']} | {m['compute_ms']['short_term_mean']:.1f} / "

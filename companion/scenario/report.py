@@ -25,6 +25,23 @@ def course_reversals(yaw_rate_rps: np.ndarray, threshold: float = TURN_THRESHOLD
     return int(np.count_nonzero(np.diff(signs))) if signs.size else 0
 
 
+def distance_to_polygons(points_ne: np.ndarray, polygons) -> np.ndarray:
+    """Distance (m) from each point (T, 2) to the nearest chart polygon; 0 inside one."""
+    from matplotlib.path import Path as MplPath
+
+    best = np.full(points_ne.shape[0], np.inf)
+    for poly in polygons:
+        p = np.asarray(poly, dtype=float)
+        a, b = p, np.roll(p, -1, axis=0)
+        ab = b - a
+        ap = points_ne[:, None, :] - a[None]
+        u = np.clip(np.sum(ap * ab, axis=-1) / np.sum(ab * ab, axis=-1), 0.0, 1.0)
+        d = np.linalg.norm(ap - u[..., None] * ab, axis=-1).min(axis=1)
+        d[MplPath(p).contains_points(points_ne)] = 0.0
+        best = np.minimum(best, d)
+    return best
+
+
 def metrics(log: RunLog) -> dict:
     """The run's metrics: collision, min distance / CPA per vessel, COLREGs side,
     path deviation, plan switches, course reversals, compute times."""
@@ -76,6 +93,8 @@ def metrics(log: RunLog) -> dict:
         "scenario": sc.name, "layer": log.layer, "sensors": sc.sensors.mode, "seed": sc.seed,
         "duration_s": float(log.times_s[-1]), "collision": collision, "vessels": vessels,
         "min_distance_m": min((v["min_distance_m"] for v in vessels), default=None),
+        "static_min_distance_m": (float(distance_to_polygons(own[:, :2], sc.chart.polygons).min())
+                                  if sc.chart.polygons else None),
         "path_deviation": {"max_cross_track_m": float(np.max(np.abs(cross))),
                            "mean_abs_cross_track_m": float(np.mean(np.abs(cross))),
                            "final_distance_to_trajectory_point_m": float(np.hypot(own[-1, 0] - pn[-1],

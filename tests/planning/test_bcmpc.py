@@ -111,3 +111,14 @@ def test_pruned_obstacle_cost_equals_full_evaluation():
         full += pen @ w
         full_in |= inside.any(axis=1)
     assert np.allclose(avoid, full) and (collide == full_in).all() and full.max() > 0
+
+
+def test_bad_input_is_an_error():
+    planner = BranchingCourseMpc(CFG, MODEL)
+    own = VesselState(0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="track 7"):
+        planner.step(own, [Track(7, 0.0, float("nan"), 0.0, 0.0, 0.0)], TRAJ, 0.0)
+    with pytest.raises(ValueError, match="own-ship"):
+        planner.step(VesselState(0.0, float("inf"), 0.0, 5.0, 0.0, 0.0, 0.0), [], TRAJ, 0.0)
+    with pytest.raises(ValueError, match="T_ramp"):
+        BcmpcConfig(ramp_time_s=2.0)

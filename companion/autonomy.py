@@ -35,6 +35,7 @@ import logging
 import math
 import threading
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -209,6 +210,7 @@ class AutonomyPipeline:
         self.counts = {"ais_vessel": 0, "ais_nmea": 0, "radar_scans": 0, "ais_before_origin": 0,
                        "plans": 0, "plan_failures": 0, "plan_switches": 0, "all_in_collision": 0}
         self.labels_seen: list[dict] = []
+        self.command_s: deque[float] = deque(maxlen=20000)  # the pipeline's part of each controller tick
 
     # -- wiring ---------------------------------------------------------------------------------------
 
@@ -433,6 +435,13 @@ class AutonomyPipeline:
         self._mode = "none"
 
     def __call__(self, state: VesselState, mission: Mission):
+        t0 = time.perf_counter()
+        try:
+            return self._command(state, mission)
+        finally:
+            self.command_s.append(time.perf_counter() - t0)
+
+    def _command(self, state: VesselState, mission: Mission):
         now = self.clock()
         if mission is not self._mission:  # a listener missed (cannot happen) or the first tick
             self._mission = mission
@@ -513,7 +522,11 @@ class AutonomyPipeline:
             stats = {name: {"count": s.count, "mean_ms": s.mean_ms, "p99_ms": s.p99_ms, "max_ms": s.max_ms,
                             "misses": s.misses, "errors": s.errors, "late_starts": s.late_starts,
                             "period_s": s.period_s} for name, s in self.app.scheduler.stats().items()}
-            self._log("stats", tasks=stats, counts=self.counts, labels=self.labels_seen)
+            cmd_ms = np.asarray(self.command_s) * 1e3
+            command = ({"count": int(cmd_ms.size), "mean_ms": float(cmd_ms.mean()),
+                        "p99_ms": float(np.percentile(cmd_ms, 99)), "max_ms": float(cmd_ms.max())}
+                       if cmd_ms.size else None)
+            self._log("stats", tasks=stats, command=command, counts=self.counts, labels=self.labels_seen)
         if self._log_file is not None:
             self._log_file.close()
             self._log_file = None

@@ -308,7 +308,8 @@ def main(args) -> int:
         m["compute_ms"].update({"short_term_p99": st.get("p99_ms"), "short_term_deadline_misses": st.get("misses"),
                                 "controller_task_mean": stats["tasks"]["controller"]["mean_ms"],
                                 "controller_task_p99": stats["tasks"]["controller"]["p99_ms"],
-                                "tracks_colregs_task_mean": stats["tasks"]["tracks"]["mean_ms"]})
+                                "tracks_colregs_task_mean": stats["tasks"]["tracks"]["mean_ms"],
+                                "controller_pipeline": stats.get("command")})
     (out / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
     plot(log, out / "demo.png")
     print(f"demo: report in {out}/metrics.json and {out}/demo.png (companion log {out}/companion.log, "

@@ -334,6 +334,7 @@ class AutonomyPipeline:
 
     def _tracks_task(self, now: float) -> None:
         """Tracker output for the layers and the COLREGs labels (label changes -> STATUSTEXT)."""
+        self._check_misses()  # 1 Hz: Scheduler.stats() computes percentiles of every task
         own = self._own
         if own is None:
             return
@@ -459,7 +460,6 @@ class AutonomyPipeline:
             self._log_ref(now, None, leg.active_index)
             return GuidedSetpoint(0.0, yaw_rate_rps=0.0) if self.output == "guided" else ActuatorCommand(0.0, 0.0)
         fresh = self._plan is not None and now - self._plan_time_s <= self.cfg.plan_max_age_periods * self.period_s
-        self._check_misses()
         if fresh:
             self._set_mode("plan", f"short-term {self.cfg.pipeline} plan followed")
             ref = self._plan.reference(now)

@@ -214,7 +214,7 @@ def main(args) -> int:
         cfg = dataclasses.replace(cfg, endpoints=dataclasses.replace(
             cfg.endpoints, gcs_tcp_port=_free_port(), companion_tcp_port=_free_port(), udp_out_port=0))
     try:
-        sim, traffic = simulator_for_scenario(cfg, sc)
+        sim, traffic = simulator_for_scenario(cfg, sc, start_s=None)  # the traffic starts at engagement
     except EndpointError as exc:
         print(f"companion demo: {exc} (another SITL running? try --free-ports)", file=sys.stderr)
         return 1
@@ -243,10 +243,13 @@ def main(args) -> int:
         gcs.wait(clock, lambda m: m.get_type() == "STATUSTEXT" and "CMP: engaged" in m.text, ENGAGE_TIMEOUT_WALL_S,
                  "the companion to engage")
         engage_t = sim.time_s
-        print(f"demo: armed, MANUAL, companion engaged at t={engage_t:.1f} s", flush=True)
+        traffic.begin(engage_t)  # scenario time 0: the encounter as in the file, whatever the start-up took
+        print(f"demo: armed, MANUAL, companion engaged at t={engage_t:.1f} s; scenario traffic starts now",
+              flush=True)
         next_print = 0.0
         tty = sys.stdout.isatty()
-        while sim.time_s < duration:
+        end_t = engage_t + duration
+        while sim.time_s < end_t:
             for m in gcs.pump(sim.time_s):
                 if m.get_type() == "STATUSTEXT" and "mission complete" in m.text:
                     end_reason = "mission leg done"
@@ -260,10 +263,10 @@ def main(args) -> int:
                 break
             if time.monotonic() >= next_print:
                 if tty:
-                    print(f"\rdemo: t={sim.time_s:6.1f} / {duration:.0f} s", end="", flush=True)
+                    print(f"\rdemo: t={sim.time_s:6.1f} / {end_t:.0f} s", end="", flush=True)
                     next_print = time.monotonic() + 2.0
                 else:
-                    print(f"demo: t={sim.time_s:6.1f} / {duration:.0f} s", flush=True)
+                    print(f"demo: t={sim.time_s:6.1f} / {end_t:.0f} s", flush=True)
                     next_print = time.monotonic() + 30.0
             time.sleep(0.02)
         print(f"{chr(13) if tty else ''}demo: t={sim.time_s:6.1f} s, stopping ({end_reason})", flush=True)

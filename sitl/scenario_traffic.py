@@ -52,11 +52,15 @@ class ScenarioTraffic:
 
     def __init__(self, sim: Simulator, scenario, *, ais_mavlink: bool = True, ais_udp: str | None = None,
                  radar_udp: str | None = None, seed: int | None = None, record_period_s: float = 0.1,
-                 ais_config: AisEmitterConfig | None = None, radar_config: RadarEmitterConfig | None = None):
+                 ais_config: AisEmitterConfig | None = None, radar_config: RadarEmitterConfig | None = None,
+                 start_s: float | None = 0.0):
         self.sim = sim
         self.scenario = scenario
         seed = scenario.seed if seed is None else seed
-        self.traffic = Traffic(scenario.traffic, time_s=sim.time_s, step_s=0.1)
+        self.traffic: Traffic | None = None
+        self.start_s: float | None = None
+        self._lock = threading.Lock()
+        self._next_scan = self._next_record = math.inf
         self.ais = AisEmitter(sim.origin, ais_config, seed=seed + 101)
         self.ais_mavlink = ais_mavlink
         self.nmea = UdpNmeaSender(*_endpoint(ais_udp)) if ais_udp else None
@@ -65,20 +69,35 @@ class ScenarioTraffic:
         if radar_udp:
             self.radar = RadarEmitter(radar_config or scenario.sensors.radar, seed=seed + 7919)
             self.radar_out = UdpPlotSender(*_endpoint(radar_udp))
-        self._next_scan = sim.time_s
         self._pending_scan = None
         self._mav = mavlink.MAVLink(None, srcSystem=sim.config.sysid, srcComponent=sim.config.compid)
         self.record_period_s = record_period_s
-        self._next_record = sim.time_s
-        self._lock = threading.Lock()
         self._times: list[float] = []
         self._own: list[tuple[float, float, float, float]] = []
         self._tr: list[list[tuple[float, float, float, float]]] = []
         self.sent = {"ais_vessel": 0, "nmea_lines": 0, "radar_scans": 0}
+        if start_s is not None:
+            self.begin(start_s)
         sim.add_emitter(self._emit)
 
+    def begin(self, start_s: float) -> None:
+        """Scenario time 0 = simulated ``start_s``: the vessels appear at their initial positions then, and
+        their manoeuvre / AIS switch-off times count from it (thread-safe: the next loop picks it up)."""
+        specs = tuple(dataclasses.replace(
+            v, manoeuvres=tuple(dataclasses.replace(m, time_s=m.time_s + start_s) for m in v.manoeuvres),
+            ais_off_after_s=None if v.ais_off_after_s is None else v.ais_off_after_s + start_s)
+            for v in self.scenario.traffic)
+        traffic = Traffic(specs, time_s=start_s, step_s=0.1)
+        with self._lock:
+            self._next_scan = self._next_record = start_s
+            self.traffic, self.start_s = traffic, start_s
+
     def _emit(self, time_s: float, truth) -> list:
-        truths = self.traffic.advance_to(time_s)
+        with self._lock:
+            traffic, start_s = self.traffic, self.start_s
+        if traffic is None or time_s < start_s:
+            return []
+        truths = traffic.advance_to(time_s)
         if time_s >= self._next_record - 1e-9:
             with self._lock:
                 self._times.append(time_s)

@@ -21,12 +21,14 @@ class ShortTermConfig:
 
 
 def make_layer(model: VesselModel, layer: str | None = None, grid: OccupancyGrid | None = None,
-               config_dir: Path = CONFIG_DIR):
-    """The configured short-term layer (``layer`` overrides config/bcmpc.yaml short_term.layer).
+               config_dir: Path = CONFIG_DIR, bcmpc_file: Path | None = None):
+    """The configured short-term layer (``layer`` overrides config/bcmpc.yaml short_term.layer;
+    ``bcmpc_file`` another file with a ``bcmpc`` section, e.g. for a tuning study).
     The DW has no static-obstacle term (Paper D), so a chart is used by the BC-MPC only."""
     name = layer or load(config_dir / "bcmpc.yaml", ShortTermConfig, section="short_term").layer
     if name == "bcmpc":
-        return BranchingCourseMpc(load(config_dir / "bcmpc.yaml", BcmpcConfig, section="bcmpc"), model, grid)
+        return BranchingCourseMpc(load(bcmpc_file or config_dir / "bcmpc.yaml", BcmpcConfig, section="bcmpc"), model,
+                                  grid)
     if name == "dw":
         return DynamicWindow(load(config_dir / "dynamic_window.yaml", DwConfig, section="dynamic_window"), model)
     raise ValueError(f"unknown short-term layer {name!r} (bcmpc or dw)")

@@ -37,6 +37,7 @@ def add_arguments(parser) -> None:
     c.add_argument("--layers", nargs="+", choices=("bcmpc", "dw"), default=["bcmpc", "dw"])
     c.add_argument("--sensors", choices=SENSOR_MODES, default=None)
     c.add_argument("--out", default="out/scenario-campaign")
+    c.add_argument("--bcmpc-config", default=None, help="YAML with a bcmpc section instead of config/bcmpc.yaml")
 
 
 def main(args) -> int:
@@ -118,7 +119,7 @@ def _campaign(args) -> int:
         runs[layer] = []
         for i, seed in enumerate(seeds):
             sc = with_overrides(base, seed=seed, layer=layer, sensors=args.sensors)
-            m = metrics(run(sc, progress=False))
+            m = metrics(run(sc, progress=False, bcmpc_file=Path(args.bcmpc_config) if args.bcmpc_config else None))
             runs[layer].append(m)
             if sys.stderr.isatty():
                 print(f"\r{layer}: {i + 1}/{len(seeds)}", end="", file=sys.stderr, flush=True)

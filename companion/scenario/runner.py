@@ -83,7 +83,7 @@ def _truth_tracks(truths, time_s: float) -> tuple[Track, ...]:
 
 
 def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None = None,
-        config_dir: Path = CONFIG_DIR) -> RunLog:
+        config_dir: Path = CONFIG_DIR, bcmpc_file: Path | None = None) -> RunLog:
     """Run ``sc`` to its end. ``keep_candidates_every`` > 0 stores all candidate
     trajectories of every n-th plan (for figures)."""
     control_cfg = load_control_config(config_dir / "control.yaml")
@@ -100,7 +100,7 @@ def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None =
     grid = None
     if sc.chart.polygons:
         grid = build_grid(sc.chart.polygons, sc.chart.padding_m, sc.chart.cell_m)
-    layer = make_layer(model, sc.layer, grid, config_dir)
+    layer = make_layer(model, sc.layer, grid, config_dir, bcmpc_file)
     period = layer.config.period_s
     traj = DesiredTrajectory.from_waypoints(o.trajectory.waypoints, o.trajectory.speed_mps,
                                             o.trajectory.start_time_s)

@@ -264,7 +264,7 @@ class BranchingCourseMpc:
             m = round(step / dt)
             t_rel = np.arange(m + 1) * dt
             # guidance at each node from its predicted pose (eqs. 21-24)
-            pu_node, pchi_node = predicted_velocity(np.array([t_start - t0]), n_ud0[:, None], n_chid0[:, None],
+            _, pchi_node = predicted_velocity(np.array([t_start - t0]), n_ud0[:, None], n_chid0[:, None],
                                                     eu0, echi0, c.speed_error_tc_s, c.course_error_tc_s)
             chi_los, u_los = los_guidance(traj, t_start, n_north, n_east, pchi_node[:, 0], self._los)
             ud_des, rd_des = desired_accelerations(u_los, chi_los, n_ud0, n_chid0, c.speed_maneuver_s,
@@ -281,7 +281,6 @@ class BranchingCourseMpc:
             rs, rv = acceleration_samples(lim.rdot_min, lim.rdot_max, c.n_course[lv],
                                           rd_des if c.n_course[lv] > 1 else None, c.guidance_sample)
             n_nodes, nu, nr = us.shape[0], us.shape[1], rs.shape[1]
-            # primitives (eq. 12-14) for every node x sample
             # primitives are linear in the sample (eqs. 12-14): scale the unit profiles
             unit_du, unit_dchi = self._unit_profiles(m)
             du = us[..., None] * unit_du  # (n, nu, m+1)

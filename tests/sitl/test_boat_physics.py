@@ -103,7 +103,9 @@ def test_boat_started_at_speed_holds_it(config):
     assert boat.truth.sog_mps == pytest.approx(8.0, abs=1e-6)
 
 
-def test_rudder_servo_respects_delay_and_rate_limit(config):
+@pytest.mark.parametrize("servo", [{}, {"max_rudder_deg": 20.0, "max_rudder_rate_dps": 40.0, "control_delay_s": 0.3}])
+def test_rudder_servo_respects_delay_and_rate_limit(config, servo):
+    config = dataclasses.replace(config, actuators=dataclasses.replace(config.actuators, **servo))
     act = config.actuators
     boat = Boat(config, np.random.default_rng(1), speed_mps=10.0)
     boat.command(boat.last_command[0], 1.0)
@@ -150,7 +152,8 @@ def test_bad_commands_and_steps_are_refused(config):
     boat = Boat(config, np.random.default_rng(1))
     with pytest.raises(ValueError):
         boat.command(float("nan"), 0.0)
-    with pytest.raises(ValueError):
-        boat.step(-0.1)
+    for dt in (-0.1, float("inf"), float("nan")):
+        with pytest.raises(ValueError):
+            boat.step(dt)
     with pytest.raises(ValueError):
         Boat(config, speed_mps=30.0)

@@ -57,7 +57,7 @@ autonomy:
   clock: monotonic                   # monotonic wall time, or autopilot (time_boot_ms: follows a SITL at a speed-up)
   tracks_period_s: 1.0               # tracker output + COLREGs labels
   plan_max_age_periods: 3.0          # an older short-term plan is not followed (the mission leg is, reported)
-  min_plan_speed_mps: 1.0           # below it the short-term layer is not run (erratic plans from rest); leg followed
+  min_plan_speed_mps: 1.0            # below it the short-term layer is not run (erratic plans from rest); leg followed
   default_speed_mps: 5.0             # legs without DO_CHANGE_SPEED
   sensor_inputs: false               # also NMEA AIS / radar plots over UDP (ports: config/sensors.yaml inputs)
   sensors_file: sensors.yaml

@@ -204,6 +204,7 @@ class AutonomyPipeline:
         self._readers: list = []
         self._pending_radar: list[tuple[float, list]] = []
         self._misses_seen = 0
+        self._last_error: str | None = None
         self._ticks = 0
         self._log_file = None
         self._lock = threading.Lock()
@@ -401,8 +402,15 @@ class AutonomyPipeline:
             return
         if out.error is not None:
             self.counts["plan_failures"] += 1
-            self._status(reporting.ERROR, f"short-term {self.cfg.pipeline} failed: {out.error}"[:200])
+            if out.error != self._last_error:  # the operator hears of each new failure, not every period
+                self._status(reporting.ERROR, f"short-term {self.cfg.pipeline} failed: {out.error}"[:200])
+            else:
+                log.error("short-term %s failed again: %s", self.cfg.pipeline, out.error)
+            self._last_error = out.error
             return
+        if self._last_error is not None:
+            self._status(reporting.NOTICE, f"short-term {self.cfg.pipeline} planning again")
+            self._last_error = None
         if self._engaged_since is None or out.time_s < self._engaged_since:
             return  # planned for an engagement that has ended
         res = out.result

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 
 import numpy as np
 import pytest
@@ -47,10 +48,16 @@ class Gcs:
         self.conn.mav.heartbeat_send(6, 8, 0, 0, 4)
         self.texts: list[str] = []
         self.values: dict[str, list[float]] = {}
+        self._chunked: dict[int, int] = {}
 
     def drain(self) -> None:
         while (m := self.conn.recv_msg()) is not None:
             if m.get_type() == "STATUSTEXT":
+                if m.id and m.chunk_seq and m.id in self._chunked:  # MAVLink2 chunks of one long text
+                    self.texts[self._chunked[m.id]] += m.text
+                    continue
+                if m.id:
+                    self._chunked[m.id] = len(self.texts)
                 self.texts.append(m.text)
             elif m.get_type() == "NAMED_VALUE_FLOAT":
                 self.values.setdefault(m.name, []).append(m.value)
@@ -85,11 +92,13 @@ def rig(free_tcp_port, tmp_path):
     sim.stop()
 
 
-def _run(sim, app, gcs, seconds: float, until=None) -> bool:
+def _run(sim, app, gcs, seconds: float, until=None, pace_s: float = 0.0) -> bool:
     for _ in range(int(round(seconds / STEP_S))):
         sim.step(STEP_S)
         app.scheduler.step()
         gcs.drain()
+        if pace_s:
+            time.sleep(pace_s)  # threaded slow tasks: give the worker wall time per simulated step
         if until is not None and until():
             return True
     return until is None
@@ -189,5 +198,84 @@ def test_nmea_ais_and_radar_plots_over_udp_reach_the_tracker(free_tcp_port, tmp_
     finally:
         app.shutdown()
         pipeline.close()
+        traffic.close()
+        sim.stop()
+
+
+def _engage(sim, app, gcs, sc):
+    lat, lon, _ = sim.origin.to_geodetic(*sc.own_ship.trajectory.waypoints[-1], 0.0)
+    sim.mission.set_items([MissionItem(0, 2, 178, 0, 1, 0.0, 5.0, -1.0, 0.0, 0, 0, 0.0),
+                           MissionItem(0, 3, 16, 0, 1, 0.0, 0.0, 0.0, 0.0, int(round(lat * 1e7)),
+                                       int(round(lon * 1e7)), 0.0)])
+    assert _run(sim, app, gcs, 20.0, until=lambda: app.session.mission is not None and app.session.output)
+    gcs.command(400, 1.0)
+    _run(sim, app, gcs, 1.0)
+    gcs.command(176, 1.0, 0.0)
+    assert _run(sim, app, gcs, 10.0, until=lambda: app.session.supervisor.engaged)
+
+
+def test_short_term_failure_is_reported_and_the_controller_follows_the_leg(rig):
+    sim, traffic, app, pipeline, gcs, sc = rig
+    _engage(sim, app, gcs, sc)
+    assert _run(sim, app, gcs, 15.0, until=lambda: pipeline.layer == 3.0)
+
+    def broken(*_args, **_kw):
+        raise FloatingPointError("injected solver failure")
+
+    pipeline.short_term.step = broken
+    # plans older than 3 periods (15 s) are not followed: the mission leg is, and the operator is told
+    assert _run(sim, app, gcs, 25.0, until=lambda: pipeline.layer == 2.0)
+    _run(sim, app, gcs, 2.0)
+    texts = " | ".join(gcs.texts)
+    assert "short-term bcmpc failed: FloatingPointError: injected solver failure" in texts
+    assert "unavailable (plan 1" in texts and "following the mission leg" in texts
+    assert app.session.supervisor.engaged and app.session.fault is None  # a planner failure never disengages
+    assert 2.0 in gcs.values.get("layer", [])
+    assert sim.boat.truth.sog_mps > 3.0 and abs(sim.boat.truth.east_m) < 30.0  # still sailing the leg
+
+
+def test_a_result_past_its_deadline_is_dropped_and_reported(free_tcp_port, tmp_path):
+    import socket
+    import threading
+
+    sc = scenario_from_mapping({**ENCOUNTER, "traffic": []})
+    cfg = load_sitl_config()
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port2 = s.getsockname()[1]
+    ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=free_tcp_port, companion_tcp_port=port2, udp_out_port=0)
+    sim, traffic = simulator_for_scenario(dataclasses.replace(cfg, endpoints=ep), sc)
+    pipeline = AutonomyPipeline(AutonomyConfig(), load_follower_config(), "direct")
+    app = CompanionApp(dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{port2}"), pipeline,
+                       clock=lambda: sim.time_s)
+    pipeline.attach(app)  # threaded: the short-term layer on its worker thread, deadline = its 5 s period
+    gcs = Gcs(free_tcp_port)
+    release = threading.Event()
+    real_step = pipeline.short_term.step
+
+    def slow_step(*args, **kw):
+        release.wait(30.0)
+        return real_step(*args, **kw)
+
+    pace = 0.004  # 5 s of simulated time = 1 s wall: a 15-50 ms BC-MPC is never late by itself
+    try:
+        _engage(sim, app, gcs, sc)
+        assert _run(sim, app, gcs, 15.0, until=lambda: pipeline.layer == 3.0, pace_s=pace)
+        assert app.scheduler.stats()["shortterm_bcmpc"].misses == 0
+        pipeline.short_term.step = slow_step
+        _run(sim, app, gcs, 18.0, pace_s=pace)  # > 2 periods: past its deadline, the last plan gets too old
+        release.set()
+        pipeline.short_term.step = real_step
+        assert _run(sim, app, gcs, 8.0, until=lambda: app.scheduler.stats()["shortterm_bcmpc"].misses >= 3,
+                    pace_s=pace)  # 2 skipped releases, the late result
+        _run(sim, app, gcs, 2.0, pace_s=pace)
+        assert any("missed the deadline and were dropped" in t for t in gcs.texts), gcs.texts
+        assert any("unavailable (plan 15 s old)" in t for t in gcs.texts), gcs.texts  # the leg meanwhile
+        assert pipeline.layer == 3.0  # and the next on-time plan is followed again
+        assert app.session.supervisor.engaged
+    finally:
+        release.set()
+        app.shutdown()
+        gcs.conn.close()
         traffic.close()
         sim.stop()

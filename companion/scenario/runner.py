@@ -110,7 +110,6 @@ def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None =
     tracker = Tracker() if mode != "truth" else None
     emitter = RadarEmitter(sc.sensors.radar, seed=sc.seed + 7919) if mode in ("radar", "radar-raw") else None
     scan_period = sc.sensors.radar.scan_period_s
-    poses = PoseHistory(max_age_s=3 * scan_period + 1.0)
     pending_plots = None
     next_scan = 0.0
     next_ais = 0.0
@@ -131,16 +130,15 @@ def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None =
         for i, v in enumerate(truths):
             tr_log[i, k] = (v.north_m, v.east_m, v.course_rad, v.speed_mps)
         state = _own_state(boat)
-        poses.add(Pose(t, truth.north_m, truth.east_m, truth.heading_rad))
         # -- sensors -> tracker
         if tracker is not None:
             c0 = time.perf_counter()
             if emitter is not None and t >= next_scan - 1e-9:
                 if pending_plots is not None:
-                    tracker.update_radar(compensate(pending_plots, poses, t))
+                    tracker.update_radar(compensate(pending_plots[0], _scan_poses(pending_plots[1], t, dt), t))
                 pose = OwnPose(t, truth.north_m, truth.east_m, truth.heading_rad, truth.v_north_mps,
                                truth.v_east_mps)
-                pending_plots = emitter.scan(t, pose, truths)
+                pending_plots = (emitter.scan(t, pose, truths), pose)
                 next_scan += scan_period
             if mode == "ais" and t >= next_ais - 1e-9:
                 for v in truths:
@@ -185,6 +183,19 @@ def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None =
         print(f"\r{sc.name} [{'#' * 30}] 100.0%  done in {time.perf_counter() - wall0:.1f} s", file=sys.stderr)
     log.wall_s = time.perf_counter() - wall0
     return log
+
+
+def _scan_poses(pose: OwnPose, t_end: float, dt: float) -> PoseHistory:
+    """The own-ship poses the radar emitter assumed for a revolution: it models the own
+    ship at constant velocity and heading from the scan start (``sitl.radar_emitter``), so
+    the motion compensation must use the same poses, or a turn during the revolution
+    would rotate the plots by the heading change (60 m at 300 m range for 0.2 rad)."""
+    hist = PoseHistory(max_age_s=t_end - pose.time_s + 1.0)
+    for tp in np.arange(pose.time_s, t_end + 0.5 * dt, dt):
+        dtp = float(tp) - pose.time_s
+        hist.add(Pose(float(tp), pose.north_m + pose.v_north_mps * dtp, pose.east_m + pose.v_east_mps * dtp,
+                      pose.heading_rad))
+    return hist
 
 
 def _course_errors(tracks, truths, out: list[float]) -> None:

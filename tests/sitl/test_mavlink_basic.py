@@ -13,20 +13,6 @@ from sitl.params import SPECS
 M = mavutil.mavlink
 
 
-@pytest.fixture
-def sim(free_tcp_port):
-    s = make_sim(free_tcp_port)
-    yield s
-    s.stop()
-
-
-@pytest.fixture
-def gcs(sim):
-    c = Client(sim.ports["gcs"])
-    yield c
-    c.close()
-
-
 def test_heartbeat_identifies_an_ardupilot_boat(sim, gcs):
     hb, _ = gcs.wait(sim, lambda m: m.get_type() == "HEARTBEAT", 2.0)
     assert hb is not None

@@ -17,13 +17,6 @@ M = mavutil.mavlink
 IGNORE = 65535
 
 
-@pytest.fixture
-def sim(free_tcp_port):
-    s = make_sim(free_tcp_port)
-    yield s
-    s.stop()
-
-
 def _manual_armed(sim, sysid=255, compid=190):
     gcs = Client(sim.ports["gcs"], sysid=sysid, compid=compid)
     gcs.arm(sim)

@@ -17,20 +17,6 @@ M = mavutil.mavlink
 HOME = GeoOrigin(63.4389, 10.3944)
 
 
-@pytest.fixture
-def sim(free_tcp_port):
-    s = make_sim(free_tcp_port)
-    yield s
-    s.stop()
-
-
-@pytest.fixture
-def gcs(sim):
-    c = Client(sim.ports["gcs"])
-    yield c
-    c.close()
-
-
 def _items(points_ne: list[tuple[float, float]]):
     """MISSION_ITEM_INT list: seq 0 = home, then NAV_WAYPOINTs at the given (north, east) offsets."""
     out = [M.MAVLink_mission_item_int_message(1, 1, 0, M.MAV_FRAME_GLOBAL, 16, 0, 1, 0, 0, 0, 0,

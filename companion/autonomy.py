@@ -36,7 +36,7 @@ import math
 import threading
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -57,6 +57,7 @@ from companion.sensors.ais import AisNmeaDecoder, from_ais_vessel
 from companion.sensors.radar import Pose, PoseHistory, RadarFormatError, compensate, decode_plots
 from companion.state import ActuatorCommand, Mission, MotionReference, Track, VesselState
 from companion.tracking.config import load_tracking_config
+from companion.tracking.publish import PublishConfig, TrackPublisher, encode
 from companion.tracking.tracker import Tracker
 
 log = logging.getLogger(__name__)
@@ -85,6 +86,9 @@ class AutonomyConfig:
     default_speed_mps: float = param(5.0, min=0.1, max=30.0, doc="desired speed of legs without DO_CHANGE_SPEED")
     sensor_inputs: bool = param(False, doc="also read NMEA AIS and radar plots over UDP (ports from sensors_file)")
     sensors_file: str = param("sensors.yaml", doc="SensorInputConfig (section inputs), relative to config/")
+    publish_tracks: bool = param(True, doc="re-publish confirmed tracks to the ground station (AIS_VESSEL, "
+                                           "ADSB_VEHICLE) from the companion identity; docs/tracking.md")
+    publish: PublishConfig = param(default_factory=PublishConfig)
     log_path: str | None = param(None, doc="JSON-lines log of plans, references, labels and task stats")
     log_reference_every: int = param(1, min=1, max=1000, doc="log the reference every n-th controller tick")
 
@@ -176,7 +180,10 @@ class AutonomyPipeline:
         self.accel_mps2 = control_cfg.reference_filter.speed_accel_max_mps2
         self.short_term = make_layer(self.model, cfg.pipeline, None, config_dir)
         self.period_s = float(self.short_term.config.period_s)
-        self.tracker = Tracker(load_tracking_config(config_dir / "tracking.yaml"))
+        self.tracking_cfg = load_tracking_config(config_dir / "tracking.yaml")
+        self.tracker = Tracker(self.tracking_cfg)
+        self.publisher: TrackPublisher | None = None  # made when the NED origin is known
+        self._own_receiver_heard_s: dict[int, float] = {}  # MMSI -> last report from the companion's NMEA input
         self.colregs = ColregsInterpreter(load_colregs_config(config_dir / "colregs.yaml"))
         self.follower = WaypointFollower(follower_cfg)
         self.poses = PoseHistory(max_age_s=30.0)
@@ -209,7 +216,8 @@ class AutonomyPipeline:
         self._log_file = None
         self._lock = threading.Lock()
         self.counts = {"ais_vessel": 0, "ais_nmea": 0, "radar_scans": 0, "ais_before_origin": 0,
-                       "plans": 0, "plan_failures": 0, "plan_switches": 0, "all_in_collision": 0}
+                       "plans": 0, "plan_failures": 0, "plan_switches": 0, "all_in_collision": 0,
+                       "published_ais_vessel": 0, "published_adsb_vehicle": 0, "ais_echo_withheld": 0}
         self.labels_seen: list[dict] = []
         self.command_s: deque[float] = deque(maxlen=20000)  # the pipeline's part of each controller tick
 
@@ -311,6 +319,8 @@ class AutonomyPipeline:
                         self._ais_decoder = AisNmeaDecoder(origin)
                     for report in self._ais_decoder.feed(data, rx_time):
                         self.tracker.update_ais(report)
+                        self._own_receiver_heard_s[report.mmsi] = max(
+                            report.time_s, self._own_receiver_heard_s.get(report.mmsi, -math.inf))
                         self.counts["ais_nmea"] += 1
                 else:
                     try:
@@ -352,6 +362,28 @@ class AutonomyPipeline:
                                           "e": round(t.east_m, 1), "vn": round(t.v_north_mps, 2),
                                           "ve": round(t.v_east_mps, 2), "src": t.source,
                                           "label": self.colregs.label(t.track_id).name} for t in tracks])
+        self._publish(tracks, now)
+
+    def _publish(self, tracks: tuple[Track, ...], now: float) -> None:
+        """Confirmed tracks to the ground station through TrackPublisher (rate-limited per track), broadcast
+        from the companion identity (the SITL/ArduPilot forward broadcasts to the GCS port); no AIS_VESSEL
+        echo of the autopilot's own AIS (:func:`autopilot_ais_echo`)."""
+        origin = self.app.session.telemetry.origin if self.app is not None else None
+        if not self.cfg.publish_tracks or origin is None:
+            return
+        if self.publisher is None or self.publisher.origin is not origin:
+            self.publisher = TrackPublisher(origin, self.cfg.publish)
+        window_s = self.tracking_cfg.fusion.ais_timeout_s
+        for mmsi in [m for m, t in self._own_receiver_heard_s.items() if now - t > window_s]:
+            del self._own_receiver_heard_s[mmsi]
+        echoes = {t.mmsi for t in tracks if autopilot_ais_echo(t, self._own_receiver_heard_s, now, window_s)}
+        mav = self.app.session.link.mav
+        for name, fields in self.publisher.due(tracks, now):
+            if name == "AIS_VESSEL" and fields["MMSI"] in echoes:
+                self.counts["ais_echo_withheld"] += 1
+                continue
+            mav.send(encode(mav, name, fields))
+            self.counts[f"published_{name.lower()}"] += 1
 
     def _on_mission(self, parsed) -> None:
         self._mission = parsed.mission
@@ -538,6 +570,20 @@ class AutonomyPipeline:
         if self._log_file is not None:
             self._log_file.close()
             self._log_file = None
+
+
+def autopilot_ais_echo(track: Track, own_receiver_heard_s: Mapping[int, float], time_s: float,
+                       window_s: float) -> bool:
+    """True if re-sending ``track`` as AIS_VESSEL would echo the autopilot's own AIS_VESSEL stream.
+
+    That is an AIS-only track (no radar in it) none of whose reports in the last ``window_s`` came from
+    the companion's own NMEA receiver (``own_receiver_heard_s``: MMSI -> last report time): its only
+    source is the autopilot, whose AIS_VESSEL the ground station already shows. Radar-only, fused and
+    own-receiver AIS tracks are not echoes."""
+    if track.source != "ais" or track.mmsi is None:
+        return False
+    heard_s = own_receiver_heard_s.get(track.mmsi)
+    return heard_s is None or time_s - heard_s > window_s
 
 
 def _at_time(state: VesselState, t_s: float) -> VesselState:

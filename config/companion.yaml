@@ -61,5 +61,11 @@ autonomy:
   default_speed_mps: 5.0             # legs without DO_CHANGE_SPEED
   sensor_inputs: false               # also NMEA AIS / radar plots over UDP (ports: config/sensors.yaml inputs)
   sensors_file: sensors.yaml
+  publish_tracks: true               # confirmed tracks -> GCS as AIS_VESSEL + ADSB_VEHICLE (sysid 1, compid 191)
+  publish:                           # companion/tracking/publish.py PublishConfig; docs/tracking.md
+    period_s: 2.0                    # per track and message kind
+    max_per_call: 20                 # tracks per 1 Hz tracks tick (the longest-unsent first)
+    ais_vessel: true                 # Mission Planner / MAVProxy (never an echo of the autopilot's own AIS)
+    adsb_vehicle: true               # QGroundControl
   log_path: null                     # JSON-lines log of plans, references, labels, task stats ('{time}' allowed)
   log_reference_every: 1

@@ -22,6 +22,7 @@ AIS_FLAGS = 1 | 2 | 4 | 4096  # POSITION_ACCURACY | VALID_COG | VALID_VELOCITY |
 AIS_FLAG_VALID_DIMENSIONS = 64
 ADSB_FLAGS = 1 | 4 | 8 | 16  # VALID_COORDS | VALID_HEADING | VALID_VELOCITY | VALID_CALLSIGN
 ADSB_EMITTER_SURFACE = 18  # ADSB_EMITTER_TYPE_SERVICE_SURFACE
+PERIOD_TOLERANCE_S = 1e-3  # a caller ticking at period_s / k is not pushed to the next tick by float jitter
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,7 @@ class TrackPublisher:
         """(message name, fields) for the confirmed tracks whose period has passed."""
         cfg = self.config
         ready = [t for t in tracks if t.status == "confirmed"
-                 and time_s - self._last.get(t.track_id, -math.inf) >= cfg.period_s]
+                 and time_s - self._last.get(t.track_id, -math.inf) >= cfg.period_s - PERIOD_TOLERANCE_S]
         ready.sort(key=lambda t: self._last.get(t.track_id, -math.inf))
         out = []
         for t in ready[:cfg.max_per_call]:

@@ -10,6 +10,7 @@ Wires the finished layers into the scheduled companion loop (DESIGN.md data flow
                                                | MotionPlan (latest on-time result)
                                                v
     FF-FB-C controller at the controller rate: tracks plan.reference(t) -> throttle, rudder
+    tracks (1 Hz) --> TrackPublisher (per-track period) --> ADSB_VEHICLE / AIS_VESSEL broadcast to the GCS
 
 Rules (DESIGN.md "no silent fallbacks"): when the short-term layer has no
 result yet, failed, or its result is older than ``plan_max_age_periods``

@@ -2,8 +2,11 @@
 
     companion identify --sitl --out config/vessels/sitl_boat.yaml --plots docs/figures/identification
 
-Default vessel: the bundled SITL boat in-process, in lock-step. ``--mavlink``
-would drive a real boat through companion.link (see docs/identification.md).
+Default vessel: the bundled SITL boat in-process, in lock-step. ``--mavlink URL``
+runs the same experiment on a MAVLink vessel through companion.link's direct output
+(RC override in MANUAL, engaged by the operator; docs/identification.md)::
+
+    companion identify --mavlink tcp:127.0.0.1:5762 --grid quick --i-am-on-open-water --out boat.yaml
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -20,7 +24,15 @@ import yaml
 
 from companion.config import CONFIG_DIR, ConfigError, from_mapping, load, to_mapping
 from companion.identification import plots
-from companion.identification.experiment import ExperimentLog, SegmentRecord, SitlVessel
+from companion.identification.experiment import (
+    ExperimentLog,
+    SegmentRecord,
+    SitlVessel,
+    Step,
+    build_schedule,
+    run_experiment,
+)
+from companion.identification.mavlink_vessel import LinkSessionVessel, NotEngaged
 from companion.identification.pipeline import (
     IdentificationConfig,
     compare_characterisation,
@@ -40,13 +52,30 @@ DEFAULT_CONFIG = CONFIG_DIR / "identification.yaml"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sitl", action="store_true", default=True,
                         help="identify the bundled SITL boat in lock-step (default)")
-    parser.add_argument("--mavlink", metavar="URL", help="identify a vessel over MAVLink via companion.link")
+    parser.add_argument("--mavlink", metavar="URL",
+                        help="identify a vessel over MAVLink via companion.link's direct output (RC override "
+                             "in MANUAL; the operator arms and selects MANUAL)")
+    parser.add_argument("--i-am-on-open-water", action="store_true",
+                        help="with --mavlink: confirm the boat is on open water with a clear area (else asked)")
+    parser.add_argument("--link-config", type=Path, default=CONFIG_DIR / "companion.yaml",
+                        help="with --mavlink: companion YAML whose 'link' section is used (connect = URL)")
+    parser.add_argument("--engage-timeout", type=float, default=600.0,
+                        help="with --mavlink: seconds to wait for the operator to arm and select MANUAL")
+    parser.add_argument("--time-scale", type=float, default=1.0,
+                        help="with --mavlink against `companion sitl --speedup K`: K (the companion's clock runs "
+                             "K x wall time, as the simulator's)")
+    parser.add_argument("--tlog", default=None, help="with --mavlink: record the link as a .tlog")
+    parser.add_argument("--compare-sitl", action="store_true",
+                        help="with --mavlink to the bundled SITL: also run the held-out lock-step validation and "
+                             "the characterisation check of --sitl")
     parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="identification config YAML")
     parser.add_argument("--boat-config", type=Path, default=None, help="SITL boat YAML (default config/sitl_boat.yaml)")
     parser.add_argument("--out", type=Path, default=CONFIG_DIR / "vessels" / "sitl_boat.yaml",
                         help="vessel file to write")
     parser.add_argument("--plots", type=Path, default=None, help="folder for the figures")
-    parser.add_argument("--quick", action="store_true", help="reduced grid (rudders 0, 0.5, 1; throttles 0.3, 0.6)")
+    parser.add_argument("--grid", choices=("quick", "full"), default="full",
+                        help="full: the config's grid; quick: rudders 0, 0.5, 1 and throttles 0.3, 0.6")
+    parser.add_argument("--quick", action="store_true", help="= --grid quick")
     parser.add_argument("--save-log", type=Path, default=None, help="save the experiment log (.npz) for re-fitting")
     parser.add_argument("--from-log", type=Path, default=None,
                         help="fit a saved experiment log instead of running the experiment")
@@ -67,50 +96,157 @@ def _boat_config(base, overrides: dict[str, Any], where: str):
 
 def main(args: argparse.Namespace) -> int:
     cfg = load(args.config, IdentificationConfig)  # a missing or wrong file is a ConfigError, never the defaults
-    if args.quick:
+    if args.quick or args.grid == "quick":
         cfg = dataclasses.replace(cfg, experiment=dataclasses.replace(
             cfg.experiment, throttle_staircase_rudders=(0.0, 0.5, 1.0), rudder_staircase_throttles=(0.3, 0.6)))
-    if args.mavlink:
-        # LinkSessionVessel (experiment.py) runs the experiment as the command source of a
-        # companion.link LinkSession; it is deliberately not wired here until it has been run against the
-        # bundled SITL over MAVLink (an untested staircase on a real boat is a safety risk).
-        print("companion identify: --mavlink is not enabled yet: LinkSessionVessel exists but has not been run "
-              "over a live link (see docs/identification.md); use --sitl")
-        return 2
-    from sitl.boat import Boat, load_boat_config
-    from sitl.characterize import steady_state
+    if args.mavlink and args.from_log:
+        raise ConfigError("--mavlink and --from-log exclude each other")
+    sitl_plant = not args.mavlink or args.compare_sitl
+    boat_cfg = val_cfg = None
+    if sitl_plant:
+        from sitl.boat import load_boat_config
 
-    boat_base = load_boat_config(args.boat_config)
-    boat_cfg = _boat_config(boat_base, cfg.sitl.boat, str(args.config))
-    val_cfg = _boat_config(boat_base, cfg.sitl.validation_boat, str(args.config))
-    act = boat_cfg.actuators
-    # actuator rate limits are vessel data, not identified: the servo limit, and 1/lag for the throttle
-    cfg = dataclasses.replace(cfg, actuators=ActuatorLimits(
-        throttle_rate_per_s=round(1.0 / act.throttle_time_constant_s, 4),
-        rudder_rate_per_s=round(act.max_rudder_rate_dps / act.max_rudder_deg, 4)))
+        boat_base = load_boat_config(args.boat_config)
+        boat_cfg = _boat_config(boat_base, cfg.sitl.boat, str(args.config))
+        val_cfg = _boat_config(boat_base, cfg.sitl.validation_boat, str(args.config))
+        act = boat_cfg.actuators
+        # actuator rate limits are vessel data, not identified: the servo limit, and 1/lag for the throttle
+        cfg = dataclasses.replace(cfg, actuators=ActuatorLimits(
+            throttle_rate_per_s=round(1.0 / act.throttle_time_constant_s, 4),
+            rudder_rate_per_s=round(act.max_rudder_rate_dps / act.max_rudder_deg, 4)))
 
     t0 = time.perf_counter()
-    source = {"plant": f"bundled SITL boat ({args.boat_config or 'config/sitl_boat.yaml'}), lock-step, "
-                       f"seed {cfg.sitl.seed}", "config": str(args.config)}
-    if args.from_log:
-        log = load_log(args.from_log)
-        source["log"] = str(args.from_log)
+    if args.mavlink:
+        source = {"plant": f"MAVLink vessel at {args.mavlink} (companion.link direct output, RC override)",
+                  "config": str(args.config)}
+        log = _mavlink_experiment(args, cfg)
+        if log is None:
+            return 2
+        if args.save_log:
+            save_log(log, args.save_log)
+            print(f"saved the experiment log to {args.save_log}")
+        if log.aborted:
+            print(f"companion identify: experiment ABORTED after {len(log.segments)} segments: {log.aborted}; "
+                  "nothing fitted")
+            return 3
         ident = fit_model(log, cfg, source)
     else:
-        vessel = SitlVessel(Boat(boat_cfg, rng=np.random.default_rng(cfg.sitl.seed)), cfg.experiment.sample_period_s)
-        log, ident = run_and_fit(vessel, cfg, source=source)
-    if args.save_log:
-        save_log(log, args.save_log)
-        print(f"saved the experiment log to {args.save_log}")
+        from sitl.boat import Boat
+
+        source = {"plant": f"bundled SITL boat ({args.boat_config or 'config/sitl_boat.yaml'}), lock-step, "
+                           f"seed {cfg.sitl.seed}", "config": str(args.config)}
+        if args.from_log:
+            log = load_log(args.from_log)
+            source["log"] = str(args.from_log)
+            ident = fit_model(log, cfg, source)
+        else:
+            vessel = SitlVessel(Boat(boat_cfg, rng=np.random.default_rng(cfg.sitl.seed)),
+                                cfg.experiment.sample_period_s)
+            log, ident = run_and_fit(vessel, cfg, source=source)
+        if args.save_log:
+            save_log(log, args.save_log)
+            print(f"saved the experiment log to {args.save_log}")
     t_fit = time.perf_counter() - t0
     ex = ident.extraction
-    print(f"experiment: {len(log.segments)} segments, {log.time_s[-1] - log.time_s[0]:.0f} s simulated; "
-          f"identification {t_fit:.1f} s wall")
+    print(f"experiment: {len(log.segments)} segments, {log.time_s[-1] - log.time_s[0]:.0f} s of vessel time; "
+          f"{'experiment and ' if not args.from_log else ''}identification {t_fit:.1f} s wall")
     print("extraction:", ", ".join(f"{k}={v}" for k, v in ex.summary().items()))
     for rej in ex.rejections:
         print(f"  rejected segment {rej.segment}: {rej.reason}: {rej.detail}")
 
-    # held-out validation run: new input sequence, validation sea state, other seed
+    checks: dict[str, Any] = {}
+    run = res_model = res_lin = char = None
+    if sitl_plant:
+        run, res_model, res_lin, val = _validate_on_sitl(ident, cfg, val_cfg)
+        char, char_summary = _characterisation(ident, cfg, boat_cfg)
+        checks = {"validation": val | {"sea_state": val_cfg.environment.sea_state,
+                                       "duration_s": cfg.validation.duration_s, "seed": cfg.validation.seed},
+                  "characterisation": char_summary}
+    doc = vessel_document(ident, cfg, log, checks)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    plant = "the bundled SITL boat" if not args.mavlink else f"the MAVLink vessel at {args.mavlink}"
+    header = (f"# PRODUCED by `companion identify` (companion/identification) from {plant}; do not edit.\n"
+              "# Regenerate: make vessel. Section 'vessel' is read by companion.model.load_vessel_model;\n"
+              "# 'identification' records the experiment, the fit and its checks (docs/identification.md).\n")
+    args.out.write_text(header + yaml.safe_dump(_plain(doc), sort_keys=False, width=120))
+    print(f"wrote {args.out}")
+    if args.plots:
+        _plots(args.plots, ident, log, run, res_model, res_lin, char)
+    return 0
+
+
+def _mavlink_experiment(args: argparse.Namespace, cfg: IdentificationConfig) -> ExperimentLog | None:
+    """The experiment on a live MAVLink vessel; None if the operator did not confirm open water."""
+    from companion.link.settings import load_link_config
+
+    link_cfg = dataclasses.replace(load_link_config(args.link_config), connect=args.mavlink)
+    if link_cfg.output != "direct":
+        raise ConfigError(f"{args.link_config}: link.output is {link_cfg.output!r}; the identification needs the "
+                          "direct output path (RC override in MANUAL)")
+    ex = cfg.experiment
+    schedule = build_schedule(ex)
+    print(f"companion identify over MAVLink ({args.mavlink}): {len(schedule)} steps, throttle up to "
+          f"{ex.throttle_max:g} and full positive rudder, for hours at a time.\n"
+          f"  safety: within {ex.area_radius_m:g} m of the start point (turns back), stops above "
+          f"{ex.max_speed_mps:g} m/s, stops on any disengage (HOLD or any mode change, disarm, stale telemetry, "
+          "link loss).")
+    if not args.i_am_on_open_water:
+        if not sys.stdin.isatty():
+            print("companion identify: --mavlink needs --i-am-on-open-water (the boat will run staircases of "
+                  "throttle and rudder by itself); refusing", file=sys.stderr)
+            return None
+        answer = input("Is the boat on open water, with the area clear and a safety operator at the ground "
+                       "station? Type 'yes': ")
+        if answer.strip().lower() != "yes":
+            print("companion identify: not confirmed; nothing sent", file=sys.stderr)
+            return None
+    scale = args.time_scale
+    if not scale > 0:
+        raise ConfigError(f"--time-scale must be > 0, got {scale}")
+    wall0 = time.monotonic()
+
+    def clock() -> float:  # the companion's clock; K x wall time against a SITL run at --speedup K
+        return wall0 + scale * (time.monotonic() - wall0)
+
+    def wait(delay_s: float) -> None:
+        time.sleep(min(delay_s, 0.02) / scale)
+
+    vessel = LinkSessionVessel.create(link_cfg, clock, wait, tlog_path=args.tlog)
+    try:
+        return run_mavlink_experiment(vessel, cfg, args.engage_timeout, schedule)
+    finally:
+        vessel.close()
+
+
+def run_mavlink_experiment(vessel: LinkSessionVessel, cfg: IdentificationConfig, engage_timeout_s: float,
+                           schedule: tuple[Step, ...] | None = None, say=print) -> ExperimentLog:
+    """Wait for the operator's engagement (arm + MANUAL), run the schedule, end with zero throttle, report.
+    Aborts (``log.aborted``) on a disengage, the speed limit, telemetry loss or no engagement in time."""
+    say("waiting for the operator: upload a mission (any waypoint: it gives the link its NED origin), "
+        "arm, then select MANUAL")
+    try:
+        vessel.wait_for_engagement(engage_timeout_s, say)
+    except NotEngaged as exc:
+        log = ExperimentLog(aborted=str(exc))
+        say(f"experiment not started: {exc}")
+        return log
+    log = run_experiment(vessel, cfg.experiment, schedule)
+    if not log.aborted:
+        vessel.finish()
+        say(f"experiment complete: {len(log.segments)} segments; zero throttle, releasing the channels")
+    else:
+        vessel.source.stop()
+        last = log.segments[-1] if log.segments else None
+        where = (f" in segment {last.index} (throttle {last.throttle:g}, rudder {last.rudder:g}, "
+                 f"status {last.status})") if last else ""
+        say(f"experiment ABORTED{where}: {log.aborted}; no further commands, channels released")
+    return log
+
+
+def _validate_on_sitl(ident, cfg: IdentificationConfig, val_cfg):
+    """Held-out validation run on a fresh in-process SITL boat: new input sequence, validation sea, other seed."""
+    from sitl.boat import Boat
+
     vboat = SitlVessel(Boat(val_cfg, rng=np.random.default_rng(cfg.sitl.validation_seed)),
                        cfg.experiment.sample_period_s)
     run = record_run(vboat, input_sequence(cfg.validation), cfg.validation.duration_s)
@@ -125,8 +261,13 @@ def main(args: argparse.Namespace) -> int:
     if "truth_nrms_u" in val:
         print(f"  against the noise-free SITL state: NRMS U {val['truth_nrms_u']:.4f}, r {val['truth_nrms_r']:.4f}; "
               f"linear: U {val['truth_linear_nrms_u']:.4f}, r {val['truth_linear_nrms_r']:.4f}")
+    return run, res_model, res_lin, val
 
-    # the SITL's own characterisation (calm, exact steady states) vs the model's sigma(x) = tau
+
+def _characterisation(ident, cfg: IdentificationConfig, boat_cfg):
+    """The SITL's own characterisation (calm, exact steady states) vs the model's sigma(x) = tau."""
+    from sitl.characterize import steady_state
+
     cc = cfg.characterisation
     taus, plant = [], []
     for thr in cc.throttles:
@@ -157,41 +298,32 @@ def main(args: argparse.Namespace) -> int:
         if not ok:
             print(f"  outside tolerance: tau=({thr}, {rud}): SITL U={p[0]:.2f} r={p[1]:.4f}, model U={m[0]:.2f} "
                   f"r={m[1]:.4f}")
+    return char, char_summary
 
-    doc = vessel_document(ident, cfg, log, {
-        "validation": val | {"sea_state": val_cfg.environment.sea_state, "duration_s": cfg.validation.duration_s,
-                             "seed": cfg.validation.seed},
-        "characterisation": char_summary,
-    })
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    header = ("# PRODUCED by `companion identify` (companion/identification) from the bundled SITL boat; do not edit.\n"
-              "# Regenerate: make vessel. Section 'vessel' is read by companion.model.load_vessel_model;\n"
-              "# 'identification' records the experiment, the fit and its checks (docs/identification.md).\n")
-    args.out.write_text(header + yaml.safe_dump(_plain(doc), sort_keys=False, width=120))
-    print(f"wrote {args.out}")
 
-    if args.plots:
-        d = args.plots
-        env = envelope_of(ident.model)
-        written = [
-            plots.plot_damping(ident.model, ident.d_sigma, d / "damping.png"),
-            plots.plot_inertia(ident.model, ident.d_mu, ident.d_mr, d / "inertia.png"),
-            plots.plot_envelope(ident.model, ident.steady_x, env, d / "envelope.png", char.plant_x, char.model_x),
-            plots.plot_validation(run, res_model, res_lin, d / "validation.png"),
-            plots.plot_cv(ident.fits, d / "cv.png"),
-        ]
-        arr = log.arrays()
-        for ch, unit in (("U", "m/s"), ("r", "rad/s")):
-            pts = [p for p in ex.inertia if p.channel == ch]
-            if pts:
-                p = pts[len(pts) // 2]
-                sel = (arr["segment"] == p.segment) & (arr["time_s"] <= p.t_end_s)
-                k = 0 if ch == "U" else 1
-                x_before = p.x[k] - p.dx / 2  # p.x is the mid-point of the two steady states
-                dy = arr["sog_mps" if k == 0 else "yaw_rate_rps"][sel] - x_before
-                written.append(plots.plot_step_fit(arr["time_s"][sel], dy, p, d / f"step_fit_{ch}.png", unit))
-        print("figures:", ", ".join(str(p) for p in written))
-    return 0
+def _plots(d: Path, ident, log: ExperimentLog, run, res_model, res_lin, char) -> None:
+    ex = ident.extraction
+    env = envelope_of(ident.model)
+    written = [
+        plots.plot_damping(ident.model, ident.d_sigma, d / "damping.png"),
+        plots.plot_inertia(ident.model, ident.d_mu, ident.d_mr, d / "inertia.png"),
+        plots.plot_envelope(ident.model, ident.steady_x, env, d / "envelope.png",
+                            char.plant_x if char is not None else None, char.model_x if char is not None else None),
+        plots.plot_cv(ident.fits, d / "cv.png"),
+    ]
+    if run is not None:
+        written.append(plots.plot_validation(run, res_model, res_lin, d / "validation.png"))
+    arr = log.arrays()
+    for ch, unit in (("U", "m/s"), ("r", "rad/s")):
+        pts = [p for p in ex.inertia if p.channel == ch]
+        if pts:
+            p = pts[len(pts) // 2]
+            sel = (arr["segment"] == p.segment) & (arr["time_s"] <= p.t_end_s)
+            k = 0 if ch == "U" else 1
+            x_before = p.x[k] - p.dx / 2  # p.x is the mid-point of the two steady states
+            dy = arr["sog_mps" if k == 0 else "yaw_rate_rps"][sel] - x_before
+            written.append(plots.plot_step_fit(arr["time_s"][sel], dy, p, d / f"step_fit_{ch}.png", unit))
+    print("figures:", ", ".join(str(p) for p in written))
 
 
 def _plain(obj: Any) -> Any:

@@ -8,7 +8,7 @@ for at least one full turn (or, straight ahead, for an averaging time).
 
 The runner executes it against a :class:`Vessel`: the bundled SITL boat in
 lock-step (:class:`SitlVessel`, default) or a MAVLink vessel through the link
-layer (:class:`LinkSessionVessel`). Safety: an area radius around the start point
+layer (:class:`companion.identification.mavlink_vessel.LinkSessionVessel`). Safety: an area radius around the start point
 (a segment that reaches it is cut, recorded as ``area_limit``, the boat turns
 back, re-settles on the previous input and the step is repeated) and a speed
 limit (the experiment stops with throttle 0).
@@ -93,8 +93,22 @@ class Sample:
     yaw_rate_rps: float
 
 
-class TelemetryLost(RuntimeError):
+class ExperimentAborted(RuntimeError):
+    """The experiment must stop now (throttle 0); ``status`` is what the current segment is marked as."""
+
+    status = "aborted"
+
+
+class TelemetryLost(ExperimentAborted):
     """No telemetry sample for longer than ``telemetry_timeout_s``."""
+
+    status = "telemetry_lost"
+
+
+class Disengaged(ExperimentAborted):
+    """A live vessel stopped taking the experiment's commands (operator took over, link or state lost)."""
+
+    status = "disengaged"
 
 
 class Vessel(Protocol):
@@ -134,47 +148,10 @@ class SitlVessel:
                       s.yaw_rate_rps)
 
 
-class LinkSessionVessel:
-    """A MAVLink vessel through the link layer (companion.link.session.LinkSession, branch ``link``).
-
-    The identification becomes the command source of the session's
-    ``control_tick``, so the link's engage rules stay in force (operator arms
-    and selects the engage mode, fresh telemetry, a mission on board, ...):
-    while the session is not engaged no sample is returned, and the runner
-    stops the experiment after ``telemetry_timeout_s``. Duck-typed on
-    ``session.poll()``, ``session.control_tick(source) -> TickResult(sent,
-    engaged, reason)`` and ``session.last_sample.state`` (a VesselState);
-    ``sleep(period_s)`` is the edge's clock (time.sleep live).
-    """
-
-    def __init__(self, session, sleep, sample_period_s: float = 0.1):
-        from companion.state import ActuatorCommand
-
-        self._command_type = ActuatorCommand
-        self.session = session
-        self.sleep = sleep
-        self.period_s = sample_period_s
-        self._cmd = ActuatorCommand(0.0, 0.0)
-        self.last_reason = ""
-
-    def command(self, throttle: float, rudder: float) -> None:
-        self._cmd = self._command_type(throttle, rudder)
-
-    def next_sample(self) -> Sample | None:
-        self.sleep(self.period_s)
-        self.session.poll()
-        tick = self.session.control_tick(lambda state, mission: self._cmd)
-        self.last_reason = tick.reason
-        sample = self.session.last_sample
-        st = sample.state if sample is not None else None
-        if not tick.engaged or st is None or not st.is_finite():
-            return None
-        return Sample(st.time_s, st.north_m, st.east_m, st.sog_mps, st.heading_rad, st.yaw_rate_rps)
-
-
 @dataclass
 class SegmentRecord:
-    """What happened while one input was held. ``status``: ok, never_settled, area_limit, max_speed, rest.
+    """What happened while one input was held. ``status``: ok, never_settled, area_limit, max_speed, rest,
+    telemetry_lost, disengaged (the experiment stopped in this segment).
 
     ``clean_step``: the segment starts right after the previous segment ended
     settled on the previous input, so its transient is a clean step (usable for
@@ -270,14 +247,16 @@ class ExperimentRunner:
     # -- the experiment ----------------------------------------------------
     def run(self, schedule: tuple[Step, ...]) -> ExperimentLog:
         """Run the whole schedule; returns the log (also ``self.log``). Stops early (throttle 0, reason in
-        ``log.aborted``) on the speed limit or when the telemetry is lost."""
+        ``log.aborted``) on the speed limit, when the telemetry is lost or when the vessel raises
+        :class:`ExperimentAborted` (a live vessel disengaged)."""
         try:
             return self._run(schedule)
-        except TelemetryLost as exc:
+        except ExperimentAborted as exc:
             self._send(0.0, 0.0)
             self.log.aborted = str(exc)
             if self.log.segments and self.log.segments[-1].status == "running":
-                self.log.segments[-1].status = "telemetry_lost"
+                self.log.segments[-1].status = exc.status
+                self.log.segments[-1].t_end_s = self.log.time_s[-1] if self.log.time_s else math.nan
             return self.log
 
     def _run(self, schedule: tuple[Step, ...]) -> ExperimentLog:

@@ -122,7 +122,7 @@ def main(args: argparse.Namespace) -> int:
         log = _mavlink_experiment(args, cfg)
         if log is None:
             return 2
-        if args.save_log:
+        if args.save_log and log.time_s:
             save_log(log, args.save_log)
             print(f"saved the experiment log to {args.save_log}")
         if log.aborted:

@@ -32,7 +32,6 @@ from companion.identification.experiment import (
     build_schedule,
     run_experiment,
 )
-from companion.identification.mavlink_vessel import LinkSessionVessel, NotEngaged
 from companion.identification.pipeline import (
     IdentificationConfig,
     compare_characterisation,
@@ -177,6 +176,7 @@ def main(args: argparse.Namespace) -> int:
 
 def _mavlink_experiment(args: argparse.Namespace, cfg: IdentificationConfig) -> ExperimentLog | None:
     """The experiment on a live MAVLink vessel; None if the operator did not confirm open water."""
+    from companion.identification.mavlink_vessel import LinkSessionVessel
     from companion.link.settings import load_link_config
 
     link_cfg = dataclasses.replace(load_link_config(args.link_config), connect=args.mavlink)
@@ -218,10 +218,13 @@ def _mavlink_experiment(args: argparse.Namespace, cfg: IdentificationConfig) -> 
         vessel.close()
 
 
-def run_mavlink_experiment(vessel: LinkSessionVessel, cfg: IdentificationConfig, engage_timeout_s: float,
+def run_mavlink_experiment(vessel, cfg: IdentificationConfig, engage_timeout_s: float,
                            schedule: tuple[Step, ...] | None = None, say=print) -> ExperimentLog:
     """Wait for the operator's engagement (arm + MANUAL), run the schedule, end with zero throttle, report.
-    Aborts (``log.aborted``) on a disengage, the speed limit, telemetry loss or no engagement in time."""
+    ``vessel`` is a :class:`~companion.identification.mavlink_vessel.LinkSessionVessel`. Aborts
+    (``log.aborted``) on a disengage, the speed limit, telemetry loss or no engagement in time."""
+    from companion.identification.mavlink_vessel import NotEngaged
+
     say("waiting for the operator: upload a mission (any waypoint: it gives the link its NED origin), "
         "arm, then select MANUAL")
     try:

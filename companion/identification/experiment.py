@@ -121,6 +121,10 @@ class Vessel(Protocol):
         None if no sample arrived in its period (a dropped sample)."""
         ...
 
+    # optional: ``command_sent_s``, the time the last command actually went out, for a vessel that sends it
+    # later than the last sample (a live link sends it on its next controller tick); the runner takes it as
+    # the step time. Absent (SitlVessel): the command acts from the last sample on.
+
 
 class SitlVessel:
     """The bundled SITL boat in-process, in lock-step: each sample advances it by the sample period."""
@@ -298,8 +302,12 @@ class ExperimentRunner:
         psi: list[float] = []
         settled_idx: int | None = None
         n_check = max(1, int(round(1.0 / cfg.sample_period_s)))
+        step_time_known = not hasattr(self.vessel, "command_sent_s")
         while True:
             s = self._sample(rec.index)
+            if not step_time_known:  # the command went out on this tick (sample or not): that is the step time
+                step_time_known = True
+                rec.t_start_s = max(rec.t_start_s, self.vessel.command_sent_s)
             if s is None:
                 continue
             t.append(s.time_s)

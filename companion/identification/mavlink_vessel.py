@@ -42,10 +42,13 @@ class ExperimentSource:
         self.command = ActuatorCommand(0.0, 0.0)
         self.stopped = False
         self.calls = 0
+        self.version = 0  # of the command; ``sent_version``: the version last handed to the link
+        self.sent_version = 0
 
     def set(self, throttle: float, rudder: float) -> None:
         if not self.stopped:
             self.command = ActuatorCommand(throttle, rudder)
+            self.version += 1
 
     def stop(self) -> None:
         """From now on: zero throttle, rudder amidships, whatever the experiment asks."""
@@ -54,6 +57,7 @@ class ExperimentSource:
 
     def __call__(self, state: VesselState, mission: Mission) -> ActuatorCommand:
         self.calls += 1
+        self.sent_version = self.version
         return self.command
 
     def report(self) -> dict[str, float]:
@@ -63,6 +67,9 @@ class ExperimentSource:
 
 class LinkSessionVessel:
     """A :class:`~companion.identification.experiment.Vessel` over MAVLink: one sample per controller tick.
+
+    A new command goes out on the next tick, after the sample the runner last saw: ``command_sent_s`` (the
+    runner's step time) says when, so eq. 6 fits do not see a dead time of one tick.
 
     ``app`` is a CompanionApp whose command source is an :class:`ExperimentSource`, ``wait(delay_s)`` lets
     up to ``delay_s`` of the app's clock pass (it may let less pass; it is called again).
@@ -79,6 +86,8 @@ class LinkSessionVessel:
         self.wait = wait
         self.engaged = False
         self.disengage_reason = ""
+        self.command_sent_s = -math.inf  # the app's clock when the latest command went out (the step time)
+        self._seen_version = 0
         self._last_time_s = -math.inf
 
     @classmethod
@@ -126,6 +135,9 @@ class LinkSessionVessel:
         """The state of the next controller tick. None if no new position arrived since the last one (or
         not engaged yet); :class:`Disengaged` once the companion has been engaged and no longer is."""
         tick = self.tick()
+        if self.source.sent_version != self._seen_version:
+            self._seen_version = self.source.sent_version
+            self.command_sent_s = self.app.clock()
         if not tick.engaged:
             if self.engaged:
                 self.source.stop()

@@ -80,6 +80,12 @@ def test_staircase_over_mavlink_matches_the_lockstep_sitl_vessel(rig):
     assert rig.sim.autopilot.mode == Mode.MANUAL
     t = np.array([t for t, _ in overrides])
     assert 9.0 <= np.sum(t > t[-1] - 10.0) / 10.0 <= 11.0
+    # each step's time (the eq. 6 origin) is the tick that sent it, not the sample before it: the SITL reads
+    # it in its next loop, stamped (lock-step) with the very simulation time of that tick
+    changes = [t for (t, m), (_, p) in zip(overrides[1:], overrides[:-1], strict=True)
+               if (m.chan1_raw, m.chan3_raw) != (p.chan1_raw, p.chan3_raw)]
+    for seg in log.segments:
+        assert any(abs(t - seg.t_start_s) < 1e-6 for t in changes), (seg.t_start_s, changes)
     out = np.array(rig.outputs)
     for seg in log.segments:
         held = out[(out[:, 0] > seg.t_start_s + 0.5) & (out[:, 0] < seg.t_end_s)]

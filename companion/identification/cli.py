@@ -234,11 +234,10 @@ def run_mavlink_experiment(vessel, cfg: IdentificationConfig, engage_timeout_s: 
         say(f"experiment not started: {exc}")
         return log
     log = run_experiment(vessel, cfg.experiment, schedule)
+    vessel.finish()  # zero throttle while still engaged (speed limit, end); nothing once disengaged
     if not log.aborted:
-        vessel.finish()
         say(f"experiment complete: {len(log.segments)} segments; zero throttle, releasing the channels")
     else:
-        vessel.source.stop()
         last = log.segments[-1] if log.segments else None
         where = (f" in segment {last.index} (throttle {last.throttle:g}, rudder {last.rudder:g}, "
                  f"status {last.status})") if last else ""

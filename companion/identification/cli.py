@@ -69,8 +69,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "the characterisation check of --sitl")
     parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="identification config YAML")
     parser.add_argument("--boat-config", type=Path, default=None, help="SITL boat YAML (default config/sitl_boat.yaml)")
-    parser.add_argument("--out", type=Path, default=CONFIG_DIR / "vessels" / "sitl_boat.yaml",
-                        help="vessel file to write")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="vessel file to write (default config/vessels/sitl_boat.yaml; required with --mavlink)")
     parser.add_argument("--plots", type=Path, default=None, help="folder for the figures")
     parser.add_argument("--grid", choices=("quick", "full"), default="full",
                         help="full: the config's grid; quick: rudders 0, 0.5, 1 and throttles 0.3, 0.6")
@@ -100,6 +100,10 @@ def main(args: argparse.Namespace) -> int:
             cfg.experiment, throttle_staircase_rudders=(0.0, 0.5, 1.0), rudder_staircase_throttles=(0.3, 0.6)))
     if args.mavlink and args.from_log:
         raise ConfigError("--mavlink and --from-log exclude each other")
+    if args.out is None:
+        if args.mavlink:  # never overwrite the default SITL vessel file with another boat's model
+            raise ConfigError("--mavlink needs --out FILE for the vessel file")
+        args.out = CONFIG_DIR / "vessels" / "sitl_boat.yaml"
     sitl_plant = not args.mavlink or args.compare_sitl
     boat_cfg = val_cfg = None
     if sitl_plant:

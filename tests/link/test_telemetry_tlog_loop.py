@@ -156,7 +156,7 @@ def test_scheduler_drops_late_slow_results_and_keeps_the_controller_going():
     s.run(until=lambda: time.monotonic() - t0 > 1.5, max_sleep_s=0.005)
     s.shutdown()
     st = s.stats()
-    assert 1 not in results and results, results  # the late result was dropped, later ones delivered
+    assert results and 1 not in results, results  # the late result was dropped, later ones delivered
     assert st["plan"].misses >= 2  # the late result + at least one release skipped while it was busy
     assert len(ticks) > 30  # the controller kept running while the planner was stuck
 

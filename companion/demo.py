@@ -18,7 +18,6 @@ import json
 import math
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -28,6 +27,7 @@ import numpy as np
 import yaml
 
 from companion.config import CONFIG_DIR, ConfigError, read_yaml
+from sitl.mavlink_endpoints import free_local_port
 
 DEFAULT_SCENARIO = CONFIG_DIR / "scenarios" / "demo.yaml"
 ENGAGE_TIMEOUT_WALL_S = 60.0
@@ -42,12 +42,6 @@ def add_arguments(parser) -> None:
     parser.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
     parser.add_argument("--free-ports", action="store_true",
                         help="use free TCP ports instead of the SITL's 5760 (GCS) / 5762 (companion)")
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class GroundStation:
@@ -212,7 +206,7 @@ def main(args) -> int:
     cfg = load_sitl_config()
     if args.free_ports:
         cfg = dataclasses.replace(cfg, endpoints=dataclasses.replace(
-            cfg.endpoints, gcs_tcp_port=_free_port(), companion_tcp_port=_free_port(), udp_out_port=0))
+            cfg.endpoints, gcs_tcp_port=free_local_port(), companion_tcp_port=free_local_port(), udp_out_port=0))
     try:
         sim, traffic = simulator_for_scenario(cfg, sc, start_s=None)  # the traffic starts at engagement
     except EndpointError as exc:

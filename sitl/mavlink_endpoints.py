@@ -22,6 +22,13 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from sitl.config import EndpointsConfig
 
+
+def free_local_port(kind: int = socket.SOCK_STREAM) -> int:
+    """A port on 127.0.0.1 that was free a moment ago (TCP by default, ``socket.SOCK_DGRAM`` for UDP)."""
+    with socket.socket(socket.AF_INET, kind) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
 log = logging.getLogger(__name__)
 
 _NEVER_FORWARD = {"RADIO", "RADIO_STATUS"}

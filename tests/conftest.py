@@ -1,13 +1,11 @@
 """Shared test fixtures."""
 
-import socket
-
 import pytest
+
+from sitl.mavlink_endpoints import free_local_port
 
 
 @pytest.fixture
 def free_tcp_port():
     """A TCP port on 127.0.0.1 that was free a moment ago."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    return free_local_port()

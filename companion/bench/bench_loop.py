@@ -9,15 +9,9 @@ waiting for wall time. Durations are wall-clock (perf_counter) per call.
 from __future__ import annotations
 
 import dataclasses
-import socket
 
 from companion.bench import BenchResult
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from sitl.mavlink_endpoints import free_local_port
 
 
 def run(quick: bool) -> BenchResult:
@@ -29,7 +23,7 @@ def run(quick: bool) -> BenchResult:
     from sitl.simulator import Simulator
 
     cfg = load_sitl_config()
-    ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=_free_port(), companion_tcp_port=_free_port(),
+    ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=free_local_port(), companion_tcp_port=free_local_port(),
                              udp_out_port=0)
     sim = Simulator(dataclasses.replace(cfg, endpoints=ep, params={**cfg.params, "RC_OVERRIDE_TIME": 1.0}))
     link_cfg = dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{sim.ports['companion']}")

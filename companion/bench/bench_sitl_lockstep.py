@@ -14,16 +14,11 @@ import time
 os.environ.setdefault("MAVLINK20", "1")
 
 from companion.bench import BenchResult  # noqa: E402
+from sitl.mavlink_endpoints import free_local_port
 
 COMPANION_RATES_HZ = {"ATTITUDE": 20.0, "GLOBAL_POSITION_INT": 10.0, "LOCAL_POSITION_NED": 10.0, "GPS_RAW_INT": 5.0,
                       "VFR_HUD": 5.0, "SERVO_OUTPUT_RAW": 10.0, "RC_CHANNELS": 5.0, "SYS_STATUS": 2.0,
                       "MISSION_CURRENT": 1.0, "HOME_POSITION": 1.0, "HEARTBEAT": 1.0, "SYSTEM_TIME": 1.0}
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _measure(sim_s: float, rates_hz: dict[str, float] | None, with_client: bool) -> dict[str, object]:
@@ -31,7 +26,7 @@ def _measure(sim_s: float, rates_hz: dict[str, float] | None, with_client: bool)
     from sitl.config import EndpointsConfig, SitlConfig
     from sitl.simulator import Simulator
 
-    port = _free_port() if with_client else 0
+    port = free_local_port() if with_client else 0
     kw = {"rates_hz": rates_hz} if rates_hz else {}
     sim = Simulator(SitlConfig(endpoints=EndpointsConfig(gcs_tcp_port=port, companion_tcp_port=0, udp_out_port=0),
                                **kw))

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -95,7 +96,7 @@ class LinkSession:
         self.last_sample: StateSample | None = None
         self.commands_sent = 0
         self._releases_due = 0
-        self.events: list[tuple[float, str, str]] = []
+        self.events: deque[tuple[float, str, str]] = deque(maxlen=1000)  # recent link events, bounded
 
     # -- link task ------------------------------------------------------------------------------------
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import socket
 import time
 
 import numpy as np
@@ -21,6 +22,7 @@ from companion.run_cli import CompanionApp
 from companion.scenario.format import scenario_from_mapping
 from companion.state import Mission, Waypoint
 from sitl.config import load_sitl_config
+from sitl.mavlink_endpoints import free_local_port
 from sitl.mission_server import MissionItem
 from sitl.scenario_traffic import simulator_for_scenario
 
@@ -70,11 +72,7 @@ class Gcs:
 def rig(free_tcp_port, tmp_path):
     sc = scenario_from_mapping(ENCOUNTER)
     cfg = load_sitl_config()
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port2 = s.getsockname()[1]
+    port2 = free_local_port()
     ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=free_tcp_port, companion_tcp_port=port2, udp_out_port=0)
     sim, traffic = simulator_for_scenario(dataclasses.replace(cfg, endpoints=ep), sc)
     link_cfg = dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{port2}")
@@ -146,18 +144,10 @@ def test_head_on_and_crossing_over_mavlink_ais(rig):
     assert math.isfinite(pipeline.report()["chi_d"])
 
 
-def _udp_port() -> int:
-    import socket
-
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def test_nmea_ais_and_radar_plots_over_udp_reach_the_tracker(free_tcp_port, tmp_path):
     """sensor_inputs: NMEA AIVDM and radar plot datagrams from the SITL's emitters over real UDP sockets;
     the radar-only vessel is tracked with motion compensation, the AIS vessel keeps its MMSI."""
-    ais_port, radar_port = _udp_port(), _udp_port()
+    ais_port, radar_port = free_local_port(socket.SOCK_DGRAM), free_local_port(socket.SOCK_DGRAM)
     sensors = tmp_path / "sensors.yaml"
     sensors.write_text(f"inputs: {{ais_udp_port: {ais_port}, radar_udp_port: {radar_port}, bind_host: 127.0.0.1}}\n")
     sc = scenario_from_mapping({
@@ -235,14 +225,11 @@ def test_short_term_failure_is_reported_and_the_controller_follows_the_leg(rig):
 
 
 def test_a_result_past_its_deadline_is_dropped_and_reported(free_tcp_port, tmp_path):
-    import socket
     import threading
 
     sc = scenario_from_mapping({**ENCOUNTER, "traffic": []})
     cfg = load_sitl_config()
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port2 = s.getsockname()[1]
+    port2 = free_local_port()
     ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=free_tcp_port, companion_tcp_port=port2, udp_out_port=0)
     sim, traffic = simulator_for_scenario(dataclasses.replace(cfg, endpoints=ep), sc)
     pipeline = AutonomyPipeline(AutonomyConfig(), load_follower_config(), "direct")

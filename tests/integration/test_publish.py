@@ -21,6 +21,7 @@ from companion.scenario.format import scenario_from_mapping
 from companion.state import Track
 from companion.tracking.publish import PSEUDO_MMSI_BASE
 from sitl.config import load_sitl_config
+from sitl.mavlink_endpoints import free_local_port
 from sitl.mission_server import MissionItem
 from sitl.scenario_traffic import simulator_for_scenario
 
@@ -43,12 +44,6 @@ SCENARIO = {
 }
 
 
-def _free_port(kind=socket.SOCK_STREAM) -> int:
-    with socket.socket(socket.AF_INET, kind) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def test_an_autopilot_ais_only_track_is_an_echo_and_radar_fused_or_own_receiver_ones_are_not():
     ais = Track(4, 100.0, 0.0, 0.0, 1.0, 0.0, mmsi=257000001, source="ais")
     window = 90.0
@@ -61,12 +56,12 @@ def test_an_autopilot_ais_only_track_is_an_echo_and_radar_fused_or_own_receiver_
 
 
 def test_confirmed_tracks_reach_the_ground_station_without_echoing_the_autopilots_ais(free_tcp_port, tmp_path):
-    radar_port = _free_port(socket.SOCK_DGRAM)
+    radar_port = free_local_port(socket.SOCK_DGRAM)
     sensors = tmp_path / "sensors.yaml"
     sensors.write_text(f"inputs: {{ais_udp_port: null, radar_udp_port: {radar_port}, bind_host: 127.0.0.1}}\n")
     sc = scenario_from_mapping(SCENARIO)
     cfg = load_sitl_config()
-    companion_port = _free_port()
+    companion_port = free_local_port()
     ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=free_tcp_port, companion_tcp_port=companion_port,
                              udp_out_port=0)
     sim, traffic = simulator_for_scenario(dataclasses.replace(cfg, endpoints=ep), sc,

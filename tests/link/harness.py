@@ -10,23 +10,18 @@ from companion.link.connection import mavlink, mavutil
 from companion.link.settings import LinkConfig, load_follower_config
 from companion.run_cli import CompanionApp, PlaceholderGuidance
 from sitl.config import load_sitl_config
+from sitl.mavlink_endpoints import free_local_port
 from sitl.mission_server import MissionItem
 from sitl.simulator import Simulator
 
 SIM_STEP_S = 0.02
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def make_sim(params: dict | None = None, gcs_port: int | None = None, companion_port: int | None = None,
              seed: int = 1) -> Simulator:
     cfg = load_sitl_config()
-    ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=gcs_port or free_port(),
-                             companion_tcp_port=companion_port or free_port(), udp_out_port=0)
+    ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=gcs_port or free_local_port(),
+                             companion_tcp_port=companion_port or free_local_port(), udp_out_port=0)
     return Simulator(dataclasses.replace(cfg, endpoints=ep, params={**cfg.params, **(params or {})}, seed=seed))
 
 

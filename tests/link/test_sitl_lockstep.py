@@ -9,8 +9,9 @@ from pymavlink import mavutil
 
 from companion.link.supervisor import Phase
 from sitl.autopilot import Mode
+from sitl.mavlink_endpoints import free_local_port
 from sitl.simulator import Simulator
-from tests.link.harness import Gcs, LockStep, free_port, make_app, make_sim, sent_by, waypoint_items
+from tests.link.harness import Gcs, LockStep, make_app, make_sim, sent_by, waypoint_items
 
 
 @pytest.fixture
@@ -184,7 +185,7 @@ def test_other_output_paths_drive_the_boat(kw, mode):
 def test_udp_link_and_its_tlog(tmp_path):
     """udpin: the SITL sends to our UDP port (like --out to a companion); pymavlink's own logfile misses UDP,
     ours records both directions."""
-    port = free_port()
+    port = free_local_port()
     sim = make_sim({"RC_OVERRIDE_TIME": 1.0})
     sim.stop()  # rebuild with UDP out to our port
     sim = Simulator(dataclasses.replace(sim.config, endpoints=dataclasses.replace(sim.config.endpoints,

@@ -8,6 +8,7 @@ import pytest
 from mavlink_client import Client, make_sim
 from pymavlink import mavutil
 
+from sitl.mavlink_endpoints import free_local_port
 from sitl.params import SPECS
 
 M = mavutil.mavlink
@@ -124,9 +125,7 @@ def test_rates_are_per_link(free_tcp_port):
 
 
 def test_routing_between_gcs_and_companion_links(free_tcp_port):
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        comp_port = s.getsockname()[1]
+    comp_port = free_local_port()
     sim = make_sim(free_tcp_port, companion_port=comp_port)
     try:
         gcs, comp = Client(sim.ports["gcs"]), Client(sim.ports["companion"], sysid=1, compid=191)

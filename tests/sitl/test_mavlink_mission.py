@@ -5,13 +5,13 @@ clear, set current, and AUTO sailing the mission (MISSION_ITEM_REACHED)."""
 from __future__ import annotations
 
 import math
-import socket
 
 import pytest
 from mavlink_client import Client, make_sim
 from pymavlink import mavutil
 
 from companion.geo import GeoOrigin
+from sitl.mavlink_endpoints import free_local_port
 
 M = mavutil.mavlink
 HOME = GeoOrigin(63.4389, 10.3944)
@@ -129,9 +129,7 @@ def test_clear_set_current_and_other_mission_types(sim, gcs):
 
 
 def test_mission_ack_goes_to_the_uploader_only(free_tcp_port):
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        comp_port = s.getsockname()[1]
+    comp_port = free_local_port()
     sim = make_sim(free_tcp_port, companion_port=comp_port)
     try:
         gcs, comp = Client(sim.ports["gcs"]), Client(sim.ports["companion"], sysid=1, compid=191)

@@ -105,6 +105,10 @@ class AutonomyConfig:
     current_speed_mps: float = param(0.0, min=0.0, max=5.0, doc="ocean current for the high level (operator's "
                                                                  "estimate; lock-step: the scenario's)")
     current_direction_deg: float = param(0.0, min=-360.0, max=360.0, doc="direction the current flows towards")
+    mission_legs: str = param("active", choices=("active", "all"),
+                              doc="the mission trajectory of the layers: active = the leg to the active waypoint, "
+                                  "continued straight past it and rebuilt from the boat when it is passed (the "
+                                  "boat sails through every waypoint); all = every remaining leg (corners cut)")
 
 
 def load_autonomy_config(path=CONFIG_DIR / "companion.yaml") -> AutonomyConfig:
@@ -195,12 +199,14 @@ class LayerHealth:
 
 
 def mission_trajectory(mission: Mission, start_ne: tuple[float, float], start_time_s: float, from_index: int,
-                       default_speed_mps: float) -> DesiredTrajectory:
+                       default_speed_mps: float, legs: int | None = None) -> DesiredTrajectory:
     """The mission's remaining legs as p_d(t): straight lines from ``start_ne`` through the waypoints
-    from ``from_index`` on, each leg sailed at its waypoint's speed (DO_CHANGE_SPEED) or the default."""
+    from ``from_index`` on (only ``legs`` of them if given), each leg sailed at its waypoint's speed
+    (DO_CHANGE_SPEED) or the default."""
     pts = [start_ne]
     speeds = []
-    for wp in mission.waypoints[from_index:]:
+    end = None if legs is None else from_index + legs
+    for wp in mission.waypoints[from_index:end]:
         if math.hypot(wp.north_m - pts[-1][0], wp.east_m - pts[-1][1]) < 1e-3:
             continue
         pts.append((wp.north_m, wp.east_m))
@@ -528,7 +534,11 @@ class AutonomyCore:
 
     # -- mission legs -----------------------------------------------------------------------------------
 
-    def _rebuild_trajectory(self, state: VesselState, now: float) -> None:
+    def _rebuild_trajectory(self, state: VesselState, now: float, keep_plan: bool = False) -> None:
+        """The layers' trajectory from the boat's position; ``keep_plan``: the plan being followed stays (a
+        passed waypoint with ``mission_legs: active``: the next leg, without a gap in the plans)."""
+        if keep_plan and self._high_plan is not None and self._high_plan.usable:
+            return  # the high level's plan is the trajectory, not the mission legs
         if self._high_plan is not None and self._high_plan.usable:
             self._trajectory = self._nominal = self._high_plan.trajectory_at(self._high_time_s)
             self._plan = None
@@ -547,10 +557,15 @@ class AutonomyCore:
             now += max(0.0, u_leg - state.sog_mps) / (2.0 * self.accel_mps2)
         try:
             self._trajectory = mission_trajectory(m, (state.north_m, state.east_m), now, idx,
-                                                  self.cfg.default_speed_mps)
+                                                  self.cfg.default_speed_mps,
+                                                  legs=1 if self.cfg.mission_legs == "active" else None)
         except ValueError:
             self._trajectory = None
         self._nominal = self._trajectory
+        if keep_plan:
+            if self.mid is not None:
+                self.mid.next_run_s = -math.inf  # re-plan on the new leg at the next release
+            return
         self._plan = None
         self._plan_time_s = -math.inf
         self.short_term.reset()
@@ -646,7 +661,10 @@ class AutonomyCore:
             self.on_engage(state, now)
         dt = self.control_period_s if self._last_tick_s is None else min(max(now - self._last_tick_s, 0.01), 0.5)
         self._last_tick_s = now
+        index = self.follower.index
         leg = self.follower.update(state)  # active waypoint, acceptance, LOS course on the leg
+        if leg.active_index != index and not leg.done and self.cfg.mission_legs == "active":
+            self._rebuild_trajectory(state, now, keep_plan=True)  # the next leg starts where the boat is
         if leg.done:
             self._set_mode("done", "mission complete: zero throttle", now)
             self._cstate = self.controller.initial_state(state)
@@ -698,6 +716,35 @@ class AutonomyCore:
                                       "chi_d": round(r.course_rad, 4), "r_d": round(r.course_rate_rps, 5),
                                       "wp": wp, "thr": round(out.command.throttle, 4),
                                       "rud": round(out.command.rudder, 4)})
+
+    # -- live tuning (the parameter protocol on component 191, companion/link/params.py; loop thread) ------
+
+    def tunable_config(self, section: str):
+        """The config in force of ``section`` (autonomy, bcmpc, control, mid_level); None: no such part here."""
+        if section == "autonomy":
+            return self.cfg
+        if section == "bcmpc":
+            return self.short_term.config if self.cfg.pipeline == "bcmpc" else None
+        if section == "control":
+            return self.controller.config
+        if section == "mid_level":
+            return self.mid.config if self.mid is not None else None
+        return None
+
+    def tune(self, section: str, cfg) -> None:
+        """Put ``cfg``, a changed config of ``section``, into force: the controller from its next tick (its
+        filter and integrator state kept), the layers from their next run, the autonomy settings from the
+        next leg."""
+        if self.tunable_config(section) is None:
+            raise ValueError(f"no {section} part in this pipeline")
+        if section == "autonomy":
+            self.cfg = cfg
+        elif section == "bcmpc":
+            self.short_term.config = cfg
+        elif section == "control":
+            self.controller = VesselController(self.model, cfg)
+        else:
+            self.mid.config = cfg
 
     def health(self, now: float) -> tuple[LayerHealth, ...]:
         """Each layer's health (the log and the ground station get it at 1 Hz)."""

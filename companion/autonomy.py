@@ -219,8 +219,26 @@ class AutonomyPipeline:
             self.sink = _AppSink(path)
             self.sink.reporter = app.session.reporter
             self.core.sink = self.sink
+        self._serve_tunings(app.session.param_server)
         self.sink.record("start", self.clock(), {"pipeline": self.cfg.pipeline, "period_s": self.core.period_s,
                                                  "control_period_s": self.core.control_period_s})
+
+    def _serve_tunings(self, server) -> None:
+        """The core's whitelisted tunings on component 191 (link/params.py), the persisted ones applied."""
+        from companion.control.config import ControlConfig
+        from companion.link.params import field_value, replaced
+        from companion.planning.bcmpc import BcmpcConfig
+        from companion.planning.mid_level.config import MidLevelConfig
+
+        core = self.core
+        for section, cls in (("autonomy", AutonomyConfig), ("bcmpc", BcmpcConfig), ("control", ControlConfig),
+                             ("mid_level", MidLevelConfig)):
+            if core.tunable_config(section) is None:
+                continue
+            server.register(section, cls,
+                            lambda field, v, s=section: core.tune(s, replaced(core.tunable_config(s), field, v)),
+                            lambda field, s=section: field_value(core.tunable_config(s), field))
+        server.load_overlay()
 
     # -- inputs (loop thread) -------------------------------------------------------------------------
 

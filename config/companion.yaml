@@ -48,6 +48,8 @@ link:
   log_repeat_period_s: 60.0          # the same autopilot STATUSTEXT within this: logged once, then with a count
   signing_key_file: null             # MAVLink 2 signing key file (64 hex digits, chmod 600); null = signing off
   signing_link_id: 1                 # link id in the companion's signatures
+  params_whitelist_file: params.yaml # live tunings a GCS may read/set on component 191 (docs/link.md)
+  params_overlay_file: tuned-params.yaml  # set values persist here ($STATE_DIRECTORY or the working dir)
   stream_rates_hz:                   # SET_MESSAGE_INTERVAL on every (re)connect (reference sec. 2.2)
     ATTITUDE: 20.0
     GLOBAL_POSITION_INT: 10.0

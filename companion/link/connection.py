@@ -105,6 +105,8 @@ class MavlinkLink:
         self.bad_frames = 0
         self.connects = 0
         self.last_gcs_command_s: float | None = None  # a mode/arm command from the GCS sysid seen on this link
+        #: called with every message not from the autopilot (e.g. a GCS's parameter requests to us)
+        self.on_other: Callable[[object], None] | None = None
         self._last_bad_log = -math.inf
 
     # -- identities -----------------------------------------------------------------------------------
@@ -208,6 +210,8 @@ class MavlinkLink:
                 self.tlog.write(m.get_msgbuf())
             if m.get_srcSystem() != self.cfg.vehicle_sysid or m.get_srcComponent() != self.cfg.autopilot_compid:
                 self._note_gcs_command(m)
+                if self.on_other is not None:
+                    self.on_other(m)
                 continue
             if m.get_type() == "HEARTBEAT":
                 if m.autopilot == mavlink.MAV_AUTOPILOT_INVALID:

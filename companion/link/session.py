@@ -18,7 +18,7 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from companion.link import reporting
+from companion.link import params, reporting
 from companion.link.actuators import (
     DEFAULT_DIRECT_MAPPING,
     DirectMapping,
@@ -144,6 +144,12 @@ class LinkSession:
         self._advised: dict[str, float] = {}  # operator hint key -> when last sent (link/advice.py)
         self._unsigned_told_s = -math.inf
         self._last_disengage = "not engaged before"
+        #: the companion's own tunings on its component (link/params.py); pipelines register their sections
+        self.param_server = params.ParamServer(
+            self.link.mav, self.reporter, params.read_whitelist(params.config_path(cfg.params_whitelist_file)),
+            params.state_path(cfg.params_overlay_file) if cfg.params_overlay_file else None,
+            cfg.vehicle_sysid, cfg.companion_compid, cfg.params_whitelist_file)
+        self.link.on_other = self.param_server.handle
 
     # -- link task ------------------------------------------------------------------------------------
 

@@ -44,6 +44,7 @@ validation:
   throttle: [0.15, 0.9]
   rudder: [-1.0, 1.0]
   seed: 7
+  holdout_every: 4                                 # --from-log / --mavlink: every 4th step of each staircase held out
 sitl:
   seed: 1
   validation_seed: 2

@@ -37,6 +37,7 @@ from companion.identification.pipeline import (
     IdentificationConfig,
     compare_characterisation,
     fit_model,
+    holdout_validation,
     run_and_fit,
     validate_both,
     validation_summary,
@@ -71,8 +72,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "steps it has not completed, fit both together")
     parser.add_argument("--tlog", default=None, help="with --mavlink: record the link as a .tlog")
     parser.add_argument("--compare-sitl", action="store_true",
-                        help="with --mavlink to the bundled SITL: also run the held-out lock-step validation and "
-                             "the characterisation check of --sitl")
+                        help="with --mavlink to the bundled SITL, or --from-log of a log of it: also run the "
+                             "lock-step validation run and the characterisation check of --sitl")
     parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="identification config YAML")
     parser.add_argument("--boat-config", type=Path, default=None, help="SITL boat YAML (default config/sitl_boat.yaml)")
     parser.add_argument("--out", type=Path, default=None,
@@ -83,7 +84,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true", help="= --grid quick")
     parser.add_argument("--save-log", type=Path, default=None, help="save the experiment log (.npz) for re-fitting")
     parser.add_argument("--from-log", type=Path, default=None,
-                        help="fit a saved experiment log instead of running the experiment")
+                        help="fit a saved experiment log instead of running the experiment; validated on "
+                             "held-out steps of the log itself (validation.holdout_every)")
 
 
 def _merge(base: Any, over: Any) -> Any:
@@ -181,7 +183,9 @@ def main(args: argparse.Namespace) -> int:
 
     checks: dict[str, Any] = {}
     run = res_model = res_lin = char = None
-    if sitl_plant:
+    if args.from_log or args.mavlink:
+        checks["holdout_validation"] = _validate_on_log(log, cfg)
+    if sitl_plant and (not args.from_log or args.compare_sitl):
         run, res_model, res_lin, val = _validate_on_sitl(ident, cfg, val_cfg)
         char, char_summary = _characterisation(ident, cfg, boat_cfg)
         checks = {"validation": val | {"sea_state": val_cfg.environment.sea_state,
@@ -383,6 +387,20 @@ def _fit_or_explain(log: ExperimentLog, cfg: IdentificationConfig, source: dict[
         print(f"companion identify: cannot fit this log: {exc}.\n  {completed_summary(log, cfg)}\n"
               "  run the missing steps with --mavlink ... --resume LOG and fit the merged log", file=sys.stderr)
         return None
+
+
+def _validate_on_log(log: ExperimentLog, cfg: IdentificationConfig) -> dict[str, Any]:
+    """Held-out segments of the recorded log (the boat that was recorded): printed, and for the vessel file."""
+    try:
+        val = holdout_validation(log, cfg)
+    except ValueError as exc:
+        print(f"held-out validation on the log not possible: {exc}")
+        return {"not_done": str(exc)}
+    print(f"held-out validation on the recorded log ({val['method']}: {val['held_out_segments']} segments, "
+          f"{val['held_out_samples']} samples; fitted on the other {val['fit_segments']}): NRMS U "
+          f"{val['nrms_u']:.4f}, r {val['nrms_r']:.4f}; linear first-order: U {val['linear_nrms_u']:.4f}, "
+          f"r {val['linear_nrms_r']:.4f}")
+    return val
 
 
 def _validate_on_sitl(ident, cfg: IdentificationConfig, val_cfg):

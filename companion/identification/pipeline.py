@@ -27,7 +27,15 @@ from companion.identification.fitting import (
     fit_inertia,
     fit_linear_terms,
 )
-from companion.identification.validation import Run, ValidationConfig, ValidationResult, validate
+from companion.identification.validation import (
+    Run,
+    ValidationConfig,
+    ValidationResult,
+    holdout_split,
+    segment_runs,
+    validate,
+    validate_segments,
+)
 from companion.model.steady_state import envelope_from_points, r_envelope_of_u, solve_steady_state
 from companion.model.vessel_model import ActuatorLimits, ValidDomain, VesselModel, VesselModelParams
 
@@ -154,6 +162,23 @@ def validation_summary(model_res: ValidationResult, linear_res: ValidationResult
         out |= {"truth_nrms_u": model_res.nrms_u_truth, "truth_nrms_r": model_res.nrms_r_truth,
                 "truth_linear_nrms_u": linear_res.nrms_u_truth, "truth_linear_nrms_r": linear_res.nrms_r_truth}
     return out
+
+
+def holdout_validation(log: ExperimentLog, cfg: IdentificationConfig) -> dict[str, Any]:
+    """Validation on the recorded boat itself: fit (model and linear baseline) without every
+    ``holdout_every``-th step of each staircase, simulate both on those held-out steps. The model written is
+    the fit on all steps; this estimates how it does on steps it has not seen. ValueError if the reduced log
+    cannot be fitted or nothing is held out."""
+    every = cfg.validation.holdout_every
+    fit_log, held = holdout_split(log, every)
+    runs = segment_runs(log, held)
+    part = fit_model(fit_log, cfg)
+    m = validate_segments(part.model, runs, cfg.validation.substeps)
+    lin = validate_segments(part.linear, runs, cfg.validation.substeps)
+    return {"method": f"every {every}th step of each staircase held out of the fit", "held_out_segments": m.segments,
+            "held_out_samples": m.samples, "fit_segments": len(fit_log.segments),
+            "nrms_u": m.nrms_u, "nrms_r": m.nrms_r, "linear_nrms_u": lin.nrms_u, "linear_nrms_r": lin.nrms_r,
+            "held_out": [r.index for r in held]}
 
 
 def validate_both(ident: Identified, run: Run, cfg: ValidationConfig) -> tuple[ValidationResult, ValidationResult]:

@@ -16,7 +16,7 @@ import casadi as ca
 import numpy as np
 
 from companion.config import param
-from companion.identification.experiment import Sample, Vessel
+from companion.identification.experiment import ExperimentLog, Sample, SegmentRecord, Vessel
 from companion.model.vessel_model import VesselModel
 
 
@@ -30,6 +30,8 @@ class ValidationConfig:
     rudder: tuple[float, float] = param((-1.0, 1.0), min=-1.0, max=1.0, doc="range of tau_delta")
     seed: int = param(7, doc="seed of the input sequence (not one used for identification)")
     substeps: int = param(2, min=1, doc="RK4 steps per sample when simulating the model")
+    holdout_every: int = param(4, min=2, max=50, doc="validation on the recorded log (--from-log, --mavlink): "
+                                                     "every k-th step of each staircase is held out of the fit")
 
 
 @dataclass(frozen=True)
@@ -149,3 +151,61 @@ def validate(model: VesselModel, run: Run, substeps: int = 2, settle_s: float = 
     span = np.ptp(run.x, axis=0)
     su, sr = (float(np.sqrt(np.mean((x_sim[m, k] - run.x[m, k]) ** 2)) / span[k]) for k in (0, 1))
     return ValidationResult(nrms(x_sim[:, 0], run.x[:, 0]), nrms(x_sim[:, 1], run.x[:, 1]), x_sim, tu, tr, su, sr)
+
+
+# -- held out of the recorded log itself (the boat that was recorded, not a simulator) ---------------------
+
+_MIN_HOLDOUT_SAMPLES = 10
+
+
+def holdout_split(log: ExperimentLog, every: int) -> tuple[ExperimentLog, list[SegmentRecord]]:
+    """(the log to fit: without the held-out steps' records, the held-out records). Within each staircase the
+    steps at positions every//2, every//2 + every, ... are held out: spread over the staircase (low and high
+    inputs), the same share of every staircase. The time series stays whole (the extraction reads segments
+    by their records; a step right after a held-out one then has no clean start and gives no inertia)."""
+    by_stair: dict[int, list[SegmentRecord]] = {}
+    for rec in log.segments:
+        if rec.kind in ("throttle", "rudder"):
+            by_stair.setdefault(rec.staircase, []).append(rec)
+    held: set[int] = set()
+    for recs in by_stair.values():
+        steps = sorted({r.step_index for r in recs})
+        out = set(steps[every // 2::every])
+        held |= {r.index for r in recs if r.step_index in out}
+    fit = ExperimentLog(**{k: getattr(log, k) for k in ("time_s", "north_m", "east_m", "sog_mps", "heading_rad",
+                                                        "yaw_rate_rps", "throttle", "rudder", "segment")},
+                        segments=[r for r in log.segments if r.index not in held], aborted=log.aborted)
+    return fit, [r for r in log.segments if r.index in held]
+
+
+def segment_runs(log: ExperimentLog, records: list[SegmentRecord]) -> list[Run]:
+    """Each record's recorded samples as a Run (the step's transient from the previous input included)."""
+    a = log.arrays()
+    runs = []
+    for rec in records:
+        sel = a["segment"] == rec.index
+        if sel.sum() >= _MIN_HOLDOUT_SAMPLES:
+            runs.append(Run(a["time_s"][sel], np.stack([a["throttle"][sel], a["rudder"][sel]], axis=1),
+                            np.stack([a["sog_mps"][sel], a["yaw_rate_rps"][sel]], axis=1)))
+    return runs
+
+
+@dataclass(frozen=True)
+class HoldoutResult:
+    """NRMS of a model over held-out segments: each simulated from its own first measured state, the errors
+    of all samples pooled and normalised by the range of the measured signal over all of them."""
+
+    nrms_u: float
+    nrms_r: float
+    segments: int
+    samples: int
+
+
+def validate_segments(model: VesselModel, runs: list[Run], substeps: int = 2) -> HoldoutResult:
+    """Paper B Sec. 3.5's check on held-out segments of the recorded log (open loop, recorded inputs)."""
+    if not runs:
+        raise ValueError("no held-out segment with enough samples")
+    sims = [simulate(model, r.time_s, r.tau, r.x[0], substeps) for r in runs]
+    meas = np.concatenate([r.x for r in runs])
+    sim = np.concatenate(sims)
+    return HoldoutResult(nrms(sim[:, 0], meas[:, 0]), nrms(sim[:, 1], meas[:, 1]), len(runs), len(meas))

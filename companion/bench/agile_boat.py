@@ -138,7 +138,7 @@ def sail(out: Path, name: str, vessel: Path, speedup: float, side_m: float, spee
                       "--vessel", str(vessel)], env, out / f"{name}-run.log")
         gcs = _ground_station(gcs_port)
         gcs.wait(time.monotonic, lambda m: m.get_type() == "HEARTBEAT" and m.get_srcSystem() == 1, 300.0, "autopilot")
-        lat0, lon0 = _operator(gcs, square, speed_mps, "CMP: mission")
+        lat0, lon0 = _operator(gcs, square, speed_mps, "CMP: ready")  # armed before the cue: never engages
         import pymap3d
 
         t_engaged = None

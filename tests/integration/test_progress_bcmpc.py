@@ -26,13 +26,14 @@ LOOP_NE = [(250.0, 0.0), (250.0, 250.0), (0.0, 250.0), (0.0, 30.0)]
 
 
 @pytest.fixture
-def rig(tmp_path):
+def rig(tmp_path, request):
     cfg = load_sitl_config()
     ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=free_local_port(), companion_tcp_port=free_local_port(),
                              udp_out_port=0)
     sim = Simulator(dataclasses.replace(cfg, endpoints=ep, params={**cfg.params, "RC_OVERRIDE_TIME": 1.0}))
     link_cfg = dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{ep.companion_tcp_port}")
-    pipeline = AutonomyPipeline(AutonomyConfig(pipeline="bcmpc"), load_follower_config(), "direct")
+    legs = getattr(request, "param", "all")  # all: the layers follow every remaining leg and cut the corners
+    pipeline = AutonomyPipeline(AutonomyConfig(pipeline="bcmpc", mission_legs=legs), load_follower_config(), "direct")
     app = CompanionApp(link_cfg, pipeline, clock=lambda: sim.time_s)
     app.scheduler.threaded = False
     pipeline.attach(app)
@@ -44,7 +45,7 @@ def rig(tmp_path):
     sim.stop()
 
 
-def test_a_corner_cutting_boat_advances_through_the_mission_and_completes_it(rig):
+def _sail_loop(rig):
     sim, app, pipeline, gcs = rig
     items = [MissionItem(0, 2, 178, 0, 1, 0.0, 5.0, -1.0, 0.0, 0, 0, 0.0)]
     for n, e in LOOP_NE:
@@ -77,6 +78,40 @@ def test_a_corner_cutting_boat_advances_through_the_mission_and_completes_it(rig
     reached = [m.seq for m in got if m.get_type() == "MISSION_ITEM_REACHED" and m.get_srcComponent() == 191]
     print("closest approach to each waypoint (m):", [round(c, 1) for c in closest], "complete at", sim.time_s)
     assert done, (closest, reached, pipeline.follower.index)
-    assert min(closest[:3]) > 10.0, closest  # every corner cut (75-93 m measured): the 10 m radius never fires
     assert reached == [2, 3, 4, 5]
     assert pipeline.follower.index == len(LOOP_NE) and pipeline.report()["wp"] == len(LOOP_NE)
+    return closest
+
+
+def test_a_corner_cutting_boat_advances_through_the_mission_and_completes_it(rig):
+    closest = _sail_loop(rig)  # mission_legs: all
+    assert min(closest[:3]) > 10.0, closest  # every corner cut (75-93 m measured): the 10 m radius never fires
+
+
+def test_the_layers_follow_the_leg_to_the_active_waypoint_and_the_next_from_the_boat():
+    """mission_legs: active (the default): the trajectory ends with the leg to the active waypoint (so the
+    boat sails through it instead of turning when the path particle turns, ~the boat's lag before it); once
+    the waypoint is passed the next leg starts where the boat is."""
+    from companion.core import AutonomyCore
+    from companion.state import Mission, VesselState, Waypoint
+
+    core = AutonomyCore(AutonomyConfig(pipeline="bcmpc"), load_follower_config())
+    mission = Mission(tuple(Waypoint(n, e, 5.0) for n, e in LOOP_NE))
+    own = VesselState(0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0)
+    core.observe_own(own)
+    core.set_mission(mission, 0.0)
+    core.on_engage(own, 0.0)
+    core.command(own, mission, 0.0)
+    traj = core.trajectory
+    assert (traj.north_m, traj.east_m) == ((0.0, 250.0), (0.0, 0.0))  # one leg, to waypoint 1 only
+    past = VesselState(60.0, 253.0, 4.0, 5.0, 0.3, 0.3, 0.0)  # just past waypoint 1, a little off the line
+    core.observe_own(past)
+    core.command(past, mission, 60.0)
+    assert core.follower.index == 1
+    traj = core.trajectory
+    assert (traj.north_m, traj.east_m) == ((253.0, 250.0), (4.0, 250.0)) and traj.times_s[0] == pytest.approx(60.0)
+    core_all = AutonomyCore(AutonomyConfig(pipeline="bcmpc", mission_legs="all"), load_follower_config())
+    core_all.observe_own(own)
+    core_all.set_mission(mission, 0.0)
+    core_all.on_engage(own, 0.0)
+    assert len(core_all.trajectory.north_m) == len(LOOP_NE) + 1  # every remaining leg

@@ -106,9 +106,10 @@ class AutonomyConfig:
                                                                  "estimate; lock-step: the scenario's)")
     current_direction_deg: float = param(0.0, min=-360.0, max=360.0, doc="direction the current flows towards")
     mission_legs: str = param("active", choices=("active", "all"),
-                              doc="the mission trajectory of the layers: active = the leg to the active waypoint, "
-                                  "continued straight past it and rebuilt from the boat when it is passed (the "
-                                  "boat sails through every waypoint); all = every remaining leg (corners cut)")
+                              doc="the mission trajectory of the short-term layer (layers: short): active = the leg "
+                                  "to the active waypoint, continued straight past it and rebuilt from the boat "
+                                  "when it is passed (the boat sails through every waypoint); all = every "
+                                  "remaining leg (corners cut by the boat's lag behind the path particle)")
 
 
 def load_autonomy_config(path=CONFIG_DIR / "companion.yaml") -> AutonomyConfig:
@@ -205,10 +206,11 @@ def mission_trajectory(mission: Mission, start_ne: tuple[float, float], start_ti
     (DO_CHANGE_SPEED) or the default."""
     pts = [start_ne]
     speeds = []
-    end = None if legs is None else from_index + legs
-    for wp in mission.waypoints[from_index:end]:
+    for wp in mission.waypoints[from_index:]:
+        if legs is not None and len(speeds) >= legs:
+            break
         if math.hypot(wp.north_m - pts[-1][0], wp.east_m - pts[-1][1]) < 1e-3:
-            continue
+            continue  # a waypoint where the boat is (e.g. the start) is no leg
         pts.append((wp.north_m, wp.east_m))
         speeds.append(wp.speed_mps if wp.speed_mps else default_speed_mps)
     if len(pts) < 2:
@@ -534,6 +536,12 @@ class AutonomyCore:
 
     # -- mission legs -----------------------------------------------------------------------------------
 
+    @property
+    def follows_active_leg(self) -> bool:
+        """The short-term layer follows the mission leg by leg (mission_legs: active). With a mid or high level
+        above it, the mission's remaining legs go to that level as before (Papers C, G, I plan the corners)."""
+        return self.cfg.mission_legs == "active" and self.cfg.layers == "short"
+
     def _rebuild_trajectory(self, state: VesselState, now: float, keep_plan: bool = False) -> None:
         """The layers' trajectory from the boat's position; ``keep_plan``: the plan being followed stays (a
         passed waypoint with ``mission_legs: active``: the next leg, without a gap in the plans)."""
@@ -558,7 +566,7 @@ class AutonomyCore:
         try:
             self._trajectory = mission_trajectory(m, (state.north_m, state.east_m), now, idx,
                                                   self.cfg.default_speed_mps,
-                                                  legs=1 if self.cfg.mission_legs == "active" else None)
+                                                  legs=1 if self.follows_active_leg else None)
         except ValueError:
             self._trajectory = None
         self._nominal = self._trajectory
@@ -663,7 +671,7 @@ class AutonomyCore:
         self._last_tick_s = now
         index = self.follower.index
         leg = self.follower.update(state)  # active waypoint, acceptance, LOS course on the leg
-        if leg.active_index != index and not leg.done and self.cfg.mission_legs == "active":
+        if leg.active_index != index and not leg.done and self.follows_active_leg:
             self._rebuild_trajectory(state, now, keep_plan=True)  # the next leg starts where the boat is
         if leg.done:
             self._set_mode("done", "mission complete: zero throttle", now)

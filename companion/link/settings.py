@@ -120,9 +120,9 @@ class LinkConfig:
     signing_link_id: int = param(1, min=0, max=255, doc="link id in the signatures the companion sends")
     params_whitelist_file: str = param("params.yaml", doc="the tunables a ground station may set on component "
                                                           "191 (companion.link.params), relative to config/")
-    params_overlay_file: str | None = param(None, doc="where set values persist (YAML, loaded at start), relative "
-                                                      "to $STATE_DIRECTORY or the working directory; None = "
-                                                      "not persisted")
+    params_overlay_file: str | None = param("tuned-params.yaml",
+                                            doc="where set values persist (YAML, loaded at start), relative to "
+                                                "$STATE_DIRECTORY or the working directory; null = not persisted")
     stream_rates_hz: dict[str, float] = param(
         {"ATTITUDE": 20.0, "GLOBAL_POSITION_INT": 10.0, "LOCAL_POSITION_NED": 10.0, "GPS_RAW_INT": 5.0,
          "VFR_HUD": 5.0, "SERVO_OUTPUT_RAW": 10.0, "RC_CHANNELS": 5.0, "NAV_CONTROLLER_OUTPUT": 2.0,

@@ -30,6 +30,8 @@ import numpy as np
 from companion.config import CONFIG_DIR, load, param
 from companion.geo import wrap_pi
 from sitl.actuators import ActuatorConfig, ActuatorModel, ControlDelay
+from sitl.boat_rk4 import constants as rk4_constants
+from sitl.boat_rk4 import rk4_substeps
 from sitl.environment import Disturbance, EnvironmentConfig, SensorNoise
 from sitl.hull import HullConfig, HullModel
 
@@ -131,6 +133,7 @@ class Boat:
         self.actuators = ActuatorModel(c.actuators)
         self._h = c.substep_s
         self._vc_n, self._vc_e = c.environment.current_ned_mps
+        self._rk4_constants = rk4_constants(self.hull, self.actuators, (self._vc_n, self._vc_e))
         self.disturbance = Disturbance(c.environment, rng_disturbance, c.substep_s)
         self._noise = SensorNoise(c.environment.sensors, rng_sensors)
         if speed_mps < 0.0:
@@ -162,8 +165,8 @@ class Boat:
         total = self._pending_s + dt_s
         n = int(total / h + 1e-9)
         self._pending_s = max(total - n * h, 0.0)
-        for _ in range(n):
-            self._substep(h)
+        if n:
+            self._substeps(n, h)
 
     @property
     def time_s(self) -> float:
@@ -202,8 +205,14 @@ class Boat:
         return (c * u - s * v + self._vc_n, s * u + c * v + self._vc_e, r, u_dot, v_dot, r_dot,
                 thr_dot, d_dot, dd_dot)
 
+    def _substeps(self, n_steps: int, h: float) -> None:
+        """``n_steps`` RK4 steps: :meth:`_substep` written out (:mod:`sitl.boat_rk4`), bit-identical to it."""
+        self._x = rk4_substeps(self._x, self._k, n_steps, h, self._rk4_constants, self._delay.at, self.disturbance)
+        self._k += n_steps
+
     def _substep(self, h: float) -> None:
-        """One classical RK4 step; commands (after the delay) and sea-state forces held over it."""
+        """One classical RK4 step; commands (after the delay) and sea-state forces held over it (the
+        reference form of :meth:`_substeps`)."""
         thr_cmd, steer_cmd = self._delay.at(self._k)
         cmd = (thr_cmd, steer_cmd * self.actuators.delta_max, *self.disturbance.force)
         f = self._derivatives

@@ -69,21 +69,12 @@ class ModelTerms:
         self.model = model
         d = model.params.domain
         self._u_lo, self._u_hi, self._r_max = d.u_min_mps, d.u_max_mps, d.r_max_rps
-        self._buf = np.zeros(2)
-
-    def _clamped(self, u: float, r: float) -> np.ndarray:
-        b = self._buf
-        b[0] = _clip(u, self._u_lo, self._u_hi)
-        b[1] = _clip(r, -self._r_max, self._r_max)
-        return b
 
     def inertia(self, u: float, r: float) -> tuple[float, float]:
-        m = self.model.inertia(self._clamped(u, r))
-        return float(m[0]), float(m[1])
+        return self.model.inertia_at(_clip(u, self._u_lo, self._u_hi), _clip(r, -self._r_max, self._r_max))
 
     def damping(self, u: float, r: float) -> tuple[float, float]:
-        s = self.model.damping(self._clamped(u, r))
-        return float(s[0]), float(s[1])
+        return self.model.damping_at(_clip(u, self._u_lo, self._u_hi), _clip(r, -self._r_max, self._r_max))
 
 
 class LawBase:

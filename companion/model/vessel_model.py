@@ -29,6 +29,8 @@ POLY_EXPONENTS: tuple[tuple[int, int], ...] = (
     (4, 0), (3, 1), (2, 2), (1, 3), (0, 4),
 )
 
+_POW34 = np.array((3.0, 4.0, 3.0, 4.0))
+
 
 def poly_regressor(u, r):
     """phi_sigma(x) of eq. (12) for (normalised) U and r; works for numpy and casadi.
@@ -163,6 +165,30 @@ class VesselModel:
     def input_for(self, x, x_dot) -> np.ndarray:
         """tau = M(x) x_dot + sigma(x): the input that gives acceleration x_dot at x (eq. 4)."""
         return self.inertia(x) * np.asarray(x_dot, dtype=float) + self.damping(x)
+
+    # -- one state, Python floats (the controller's path) -------------------
+    def damping_at(self, u: float, r: float) -> tuple[float, float]:
+        """sigma(x) of eq. (12) at one state x = [u, r]; bit-identical to :meth:`damping`, without its
+        per-call array stacking."""
+        return self._term_at("sigma_u", u, r), self._term_at("sigma_r", u, r)
+
+    def inertia_at(self, u: float, r: float) -> tuple[float, float]:
+        """[m_U, m_r] of eq. (13) at one state, floored at ``min_inertia``; bit-identical to :meth:`inertia`."""
+        floor = self.params.min_inertia
+        return max(self._term_at("m_u", u, r), floor), max(self._term_at("m_r", u, r), floor)
+
+    def _term_at(self, key: str, u: float, r: float) -> float:
+        term = getattr(self.params, key)
+        un = (u - term.norm.mean[0]) / term.norm.scale[0]
+        rn = (r - term.norm.mean[1]) / term.norm.scale[1]
+        # the same floating-point operations as poly_regressor on 0-d arrays: numpy squares for **2 and
+        # uses its own pow for **3, **4 (which is not libm's pow, so not Python's ** either)
+        u3, u4, r3, r4 = np.power(np.array((un, un, rn, rn)), _POW34).tolist()
+        up, rp = (1.0, un, un * un, u3, u4), (1.0, rn, rn * rn, r3, r4)
+        phi = [up[i] * rp[j] for i, j in POLY_EXPONENTS]
+        if len(term.beta) == 16:
+            phi.append(float(np.tanh(term.tanh_a * (un - term.tanh_b))))
+        return float(np.array(phi) @ self._beta[key])
 
     def in_domain(self, x) -> np.ndarray:
         """True where x lies in the fit's valid domain (box; envelope if given)."""

@@ -89,8 +89,10 @@ def param(
     return dataclasses.field(default=default, metadata=meta)
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """yaml.SafeLoader that refuses a key given twice in one mapping (PyYAML silently keeps the last)."""
+class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """yaml.SafeLoader (libyaml's parser when PyYAML has it: the same documents, several times faster, and
+    every scenario run reads the configuration) that refuses a key given twice in one mapping (PyYAML
+    silently keeps the last)."""
 
     def construct_mapping(self, node, deep=False):
         seen: dict[Any, Any] = {}

@@ -144,6 +144,7 @@ class Boat:
         # state: n, e, psi, u, v, r, throttle, delta, delta_rate
         self._x = [float(north_m), float(east_m), wrap_pi(heading_rad), float(speed_mps), 0.0, 0.0, thr0, 0.0, 0.0]
         self._cmd = (thr0, 0.0)
+        self._truth: BoatTruth | None = None  # truth of the current state, built once per state
         steps = round(c.actuators.control_delay_s / c.substep_s)
         self._delay = ControlDelay(steps, (thr0, 0.0))
 
@@ -179,13 +180,16 @@ class Boat:
 
     @property
     def truth(self) -> BoatTruth:
+        if self._truth is not None:
+            return self._truth
         n, e, psi, u, v, r, thr, delta, ddelta = self._x
         c, s = math.cos(psi), math.sin(psi)
-        return BoatTruth(
+        self._truth = BoatTruth(
             self.time_s, n, e, wrap_pi(psi), u, v, r,
             c * u - s * v + self._vc_n, s * u + c * v + self._vc_e,
             thr, delta / self.actuators.delta_max, delta, ddelta, self._vc_n, self._vc_e,
             self.disturbance.force)
+        return self._truth
 
     def sense(self) -> SensorReading:
         """Noisy GNSS position/velocity, compass heading and gyro yaw rate."""
@@ -207,6 +211,7 @@ class Boat:
 
     def _substeps(self, n_steps: int, h: float) -> None:
         """``n_steps`` RK4 steps: :meth:`_substep` written out (:mod:`sitl.boat_rk4`), bit-identical to it."""
+        self._truth = None
         self._x = rk4_substeps(self._x, self._k, n_steps, h, self._rk4_constants, self._delay.at, self.disturbance)
         self._k += n_steps
 
@@ -232,6 +237,7 @@ class Boat:
         elif x[2] < -math.pi:
             x[2] += _TWO_PI
         x[7], x[8] = self.actuators.limit_servo(x[7], x[8])
+        self._truth = None
         self._x = x
         self._k += 1
         self.disturbance.advance()

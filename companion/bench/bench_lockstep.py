@@ -94,8 +94,10 @@ def _instrument(meter: _Meter) -> Callable:
     return prepare
 
 
-def measure(name: str, overrides: dict, duration_s: float | None = None) -> dict[str, object]:
-    """One instrumented run of the shipped scenario ``name``: CPU split, sim s per CPU s, wall s."""
+def measure(name: str, overrides: dict, duration_s: float | None = None,
+            keep: Callable | None = None) -> dict[str, object]:
+    """One instrumented run of the shipped scenario ``name``: CPU split, sim s per CPU s, wall s
+    (``keep(log)``: also hand the run's log to the caller)."""
     from companion.scenario.cli import scenario_path
     from companion.scenario.format import load_scenario, with_overrides
     from companion.scenario.runner import run
@@ -110,6 +112,8 @@ def measure(name: str, overrides: dict, duration_s: float | None = None) -> dict
         log = run(sc, progress=False, prepare=_instrument(meter))
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     sim_s = float(log.times_s[-1])
+    if keep is not None:
+        keep(log)
     split = dict(meter.cpu_s)
     split["driver + logging"] = cpu - sum(split.values())
     return {"sim_s": sim_s, "cpu_s": cpu, "wall_s": wall, "split_cpu_s": split, "load": load0,

@@ -11,9 +11,8 @@ further, and is clamped where its output saturates.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-
-import numpy as np
 
 from companion.config import param
 from companion.model.vessel_model import VesselModel
@@ -128,5 +127,5 @@ def compose(sat: Saturation, integ: IntegratorState, feedforward: tuple[float, f
 def check_finite(**values: float) -> None:
     """Bad input gets a clear error: no command from NaN/inf data."""
     for name, v in values.items():
-        if not np.isfinite(v):
+        if not math.isfinite(v):
             raise ValueError(f"controller input {name} is not finite: {v!r}")

@@ -29,7 +29,7 @@ POLY_EXPONENTS: tuple[tuple[int, int], ...] = (
     (4, 0), (3, 1), (2, 2), (1, 3), (0, 4),
 )
 
-_POW34 = np.array((3.0, 4.0, 3.0, 4.0))
+_POW34 = np.array((3.0, 4.0, 3.0, 4.0, 3.0, 4.0, 3.0, 4.0))
 
 
 def poly_regressor(u, r):
@@ -140,6 +140,7 @@ class VesselModel:
         p = params
         self._beta = {k: np.asarray(getattr(p, k).beta, dtype=float) for k in ("sigma_u", "sigma_r", "m_u", "m_r")}
         self._casadi: dict[str, ca.Function] | None = None
+        self._last_damping: tuple = (None, None)
 
     # -- numpy -------------------------------------------------------------
     def _term(self, key: str, u, r) -> np.ndarray:
@@ -169,26 +170,36 @@ class VesselModel:
     # -- one state, Python floats (the controller's path) -------------------
     def damping_at(self, u: float, r: float) -> tuple[float, float]:
         """sigma(x) of eq. (12) at one state x = [u, r]; bit-identical to :meth:`damping`, without its
-        per-call array stacking."""
-        return self._term_at("sigma_u", u, r), self._term_at("sigma_r", u, r)
+        per-call array stacking (the last state's result is kept: a steady reference repeats it)."""
+        if self._last_damping[0] != (u, r):
+            self._last_damping = ((u, r), self._terms_at("sigma_u", "sigma_r", u, r))
+        return self._last_damping[1]
 
     def inertia_at(self, u: float, r: float) -> tuple[float, float]:
         """[m_U, m_r] of eq. (13) at one state, floored at ``min_inertia``; bit-identical to :meth:`inertia`."""
         floor = self.params.min_inertia
-        return max(self._term_at("m_u", u, r), floor), max(self._term_at("m_r", u, r), floor)
+        m_u, m_r = self._terms_at("m_u", "m_r", u, r)
+        return max(m_u, floor), max(m_r, floor)
 
-    def _term_at(self, key: str, u: float, r: float) -> float:
-        term = getattr(self.params, key)
-        un = (u - term.norm.mean[0]) / term.norm.scale[0]
-        rn = (r - term.norm.mean[1]) / term.norm.scale[1]
-        # the same floating-point operations as poly_regressor on 0-d arrays: numpy squares for **2 and
-        # uses its own pow for **3, **4 (which is not libm's pow, so not Python's ** either)
-        u3, u4, r3, r4 = np.power(np.array((un, un, rn, rn)), _POW34).tolist()
-        up, rp = (1.0, un, un * un, u3, u4), (1.0, rn, rn * rn, r3, r4)
-        phi = [up[i] * rp[j] for i, j in POLY_EXPONENTS]
-        if len(term.beta) == 16:
-            phi.append(float(np.tanh(term.tanh_a * (un - term.tanh_b))))
-        return float(np.array(phi) @ self._beta[key])
+    def _terms_at(self, key_a: str, key_b: str, u: float, r: float) -> tuple[float, float]:
+        """Two terms phi(x~)^T beta at one state: the floating-point operations of :func:`poly_regressor` and
+        :func:`inertia_regressor` on 0-d arrays (numpy squares for **2 and uses its own pow for **3, **4,
+        which is not libm's, so not Python's ** either; numpy's tanh likewise) and the same dot product."""
+        ta, tb = getattr(self.params, key_a), getattr(self.params, key_b)
+        ua = (u - ta.norm.mean[0]) / ta.norm.scale[0]
+        ra = (r - ta.norm.mean[1]) / ta.norm.scale[1]
+        ub = (u - tb.norm.mean[0]) / tb.norm.scale[0]
+        rb = (r - tb.norm.mean[1]) / tb.norm.scale[1]
+        ua3, ua4, ra3, ra4, ub3, ub4, rb3, rb4 = np.power(np.array((ua, ua, ra, ra, ub, ub, rb, rb)), _POW34).tolist()
+        out = []
+        for term, key, un, rn, u3, u4, r3, r4 in ((ta, key_a, ua, ra, ua3, ua4, ra3, ra4),
+                                                   (tb, key_b, ub, rb, ub3, ub4, rb3, rb4)):
+            up, rp = (1.0, un, un * un, u3, u4), (1.0, rn, rn * rn, r3, r4)
+            phi = [up[i] * rp[j] for i, j in POLY_EXPONENTS]
+            if len(term.beta) == 16:
+                phi.append(float(np.tanh(term.tanh_a * (un - term.tanh_b))))
+            out.append(float(np.array(phi).dot(self._beta[key])))
+        return out[0], out[1]
 
     def in_domain(self, x) -> np.ndarray:
         """True where x lies in the fit's valid domain (box; envelope if given)."""

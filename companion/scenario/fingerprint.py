@@ -9,6 +9,7 @@ labels, operator messages, mid-level plans).
 from __future__ import annotations
 
 import hashlib
+import re
 
 import numpy as np
 
@@ -16,6 +17,8 @@ from companion.scenario.runner import RunLog
 
 #: Metric keys that are wall-clock measurements (they differ between any two runs).
 TIMING_KEYS = ("compute_ms", "wall_s", "mid_compute_ms")
+#: Compute times in operator texts ("high level: plan ready in 3.1 s ..."): wall clock, not a result.
+_TIMING_TEXT = re.compile(r"\bin \d+(\.\d+)? m?s\b")
 
 
 def _digest(*arrays) -> str:
@@ -35,7 +38,8 @@ def strip_timings(m: dict) -> dict:
 def fingerprint(log: RunLog, metrics: dict) -> dict:
     """The run's timing-free metrics and the digests of its raw logs (equal digests: bit-identical logs)."""
     plans = log.plans
-    mid_plans = [r.result.plan for r in log.mid if getattr(r.result, "plan", None) is not None]
+    mids = [r.result for r in log.mid]
+    mid_plans = [m.plan for m in mids if getattr(m, "plan", None) is not None]
     return {
         "metrics": strip_timings(metrics),
         "own": _digest(log.own),
@@ -45,9 +49,12 @@ def fingerprint(log: RunLog, metrics: dict) -> dict:
                          np.array([(p.all_in_collision, p.switched) for p in plans])),
         "plan_tracks": hashlib.sha256(repr([p.tracks for p in plans]).encode()).hexdigest(),
         "labels": hashlib.sha256(repr((log.labels, log.label_times_s, log.vessel_labels)).encode()).hexdigest(),
-        "statuses": hashlib.sha256(repr(log.statuses).encode()).hexdigest(),
-        "mid": hashlib.sha256(repr([(r.time_s, getattr(r.result, "status", None), mid_plans)
-                                    for r in log.mid]).encode()).hexdigest(),
+        "statuses": hashlib.sha256(repr([(t, sev, _TIMING_TEXT.sub("in <t>", text))
+                                         for t, sev, text in log.statuses]).encode()).hexdigest(),
+        "mid": hashlib.sha256(repr([(r.time_s, getattr(m, "status", None), getattr(m, "reason", None),
+                                     getattr(m, "fallback", None), getattr(m, "iterations", None))
+                                    for r, m in zip(log.mid, mids, strict=True)]).encode()).hexdigest(),
+        "mid_plans": _digest(*[np.r_[p.times_s, p.north_m, p.east_m, p.sog_mps, p.course_rad] for p in mid_plans]),
     }
 
 

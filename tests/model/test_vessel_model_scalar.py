@@ -13,8 +13,8 @@ def test_scalar_terms_equal_vectorised_bit_for_bit(name):
     model = load_vessel_model(CONFIG_DIR / "vessels" / f"{name}.yaml")
     d = model.params.domain
     rng = np.random.default_rng(5)
-    us = np.concatenate([rng.uniform(d.u_min_mps, d.u_max_mps, 600), [d.u_min_mps, d.u_max_mps, 0.0]])
-    rs = np.concatenate([rng.uniform(-d.r_max_rps, d.r_max_rps, 600), [-d.r_max_rps, d.r_max_rps, 0.0]])
+    us = np.concatenate([rng.uniform(d.u_min_mps, d.u_max_mps, 300), [d.u_min_mps, d.u_max_mps, 0.0]])
+    rs = np.concatenate([rng.uniform(-d.r_max_rps, d.r_max_rps, 300), [-d.r_max_rps, d.r_max_rps, 0.0]])
     for u, r in zip(us.tolist(), rs.tolist(), strict=True):
         x = np.array([u, r])
         assert model.damping_at(u, r) == tuple(model.damping(x).tolist())

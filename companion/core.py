@@ -310,6 +310,7 @@ class AutonomyCore:
                        "published_ais_vessel": 0, "published_adsb_vehicle": 0, "ais_echo_withheld": 0}
         self.labels_seen: deque[dict] = deque(maxlen=1000)
         self.command_s: deque[float] = deque(maxlen=20000)  # the core's part of each controller tick
+        self.plan_mission = plan_mission  # the high level's planner (lock-step campaigns: a PlanCache's plan)
 
     # -- scheduling -----------------------------------------------------------------------------------
 
@@ -418,8 +419,8 @@ class AutonomyCore:
         own = at_time(self._own, release) if self.engaged and self._own is not None else None
         t0 = time.perf_counter()
         try:
-            plan = plan_mission(mission, chart if chart is not None else Chart(()), self.model, self.high_cfg,
-                                start=own, current_ne=self.current_ne)
+            plan = self.plan_mission(mission, chart if chart is not None else Chart(()), self.model, self.high_cfg,
+                                     start=own, current_ne=self.current_ne)
         except Exception as exc:  # reported on the loop thread; the short-term layer follows the legs
             return HighLevelOutcome(release, version, None, f"{type(exc).__name__}: {exc}", time.perf_counter() - t0)
         return HighLevelOutcome(release, version, plan, None, time.perf_counter() - t0)

@@ -27,6 +27,7 @@ from companion.geo import GeoOrigin, wrap_pi
 from companion.link.settings import load_follower_config
 from companion.loop import Scheduler, TaskStats
 from companion.planning.guidance import DesiredTrajectory
+from companion.planning.high_level.cache import PlanCache
 from companion.scenario.format import Scenario
 from companion.state import ActuatorCommand, Mission, Track, VesselState, Waypoint
 from sitl.ais_emitter import AisEmitter
@@ -149,10 +150,11 @@ def scenario_mission(sc: Scenario) -> Mission:
 
 def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None = None,
         config_dir: Path = CONFIG_DIR, bcmpc_file: Path | None = None,
-        prepare: Callable[[AutonomyCore], None] | None = None) -> RunLog:
+        prepare: Callable[[AutonomyCore], None] | None = None, plan_cache: PlanCache | None = None) -> RunLog:
     """Run ``sc`` to its end through the autonomy core. ``keep_candidates_every`` > 0 stores all
     candidate trajectories of every n-th plan (for figures); ``prepare(core)`` runs once before the
-    first step (fault injection, instrumentation)."""
+    first step (fault injection, instrumentation); ``plan_cache``: high-level plans shared between runs
+    with the same mission, chart and start (campaigns)."""
     base = load_boat_config(config_dir / "sitl_boat.yaml")
     env = dataclasses.replace(base.environment, sea_state=sc.sea_state, current_speed_mps=sc.current.speed_mps,
                               current_direction_deg=sc.current.direction_deg)
@@ -168,6 +170,8 @@ def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None =
                         sink=_RunSink(statuses), bcmpc_file=bcmpc_file,
                         work_timer=lambda: 0.0,  # no wall-time budget in lock-step: deterministic runs
                         mid_level_timeout_s=LOCKSTEP_SOLVE_BUDGET_S)
+    if plan_cache is not None:
+        core.plan_mission = plan_cache.plan
     origin = GeoOrigin(*sc.origin_deg) if sc.origin_deg else AIS_ORIGIN
     core.origin = origin
     chart = scenario_chart(sc, origin)

@@ -30,6 +30,8 @@ import numpy as np
 from companion.config import CONFIG_DIR, load, param
 from companion.geo import wrap_pi
 from sitl.actuators import ActuatorConfig, ActuatorModel, ControlDelay
+from sitl.boat_rk4 import constants as rk4_constants
+from sitl.boat_rk4 import rk4_substeps
 from sitl.environment import Disturbance, EnvironmentConfig, SensorNoise
 from sitl.hull import HullConfig, HullModel
 
@@ -131,6 +133,7 @@ class Boat:
         self.actuators = ActuatorModel(c.actuators)
         self._h = c.substep_s
         self._vc_n, self._vc_e = c.environment.current_ned_mps
+        self._rk4_constants = rk4_constants(self.hull, self.actuators, (self._vc_n, self._vc_e))
         self.disturbance = Disturbance(c.environment, rng_disturbance, c.substep_s)
         self._noise = SensorNoise(c.environment.sensors, rng_sensors)
         if speed_mps < 0.0:
@@ -141,6 +144,7 @@ class Boat:
         # state: n, e, psi, u, v, r, throttle, delta, delta_rate
         self._x = [float(north_m), float(east_m), wrap_pi(heading_rad), float(speed_mps), 0.0, 0.0, thr0, 0.0, 0.0]
         self._cmd = (thr0, 0.0)
+        self._truth: BoatTruth | None = None  # truth of the current state, built once per state
         steps = round(c.actuators.control_delay_s / c.substep_s)
         self._delay = ControlDelay(steps, (thr0, 0.0))
 
@@ -162,8 +166,8 @@ class Boat:
         total = self._pending_s + dt_s
         n = int(total / h + 1e-9)
         self._pending_s = max(total - n * h, 0.0)
-        for _ in range(n):
-            self._substep(h)
+        if n:
+            self._substeps(n, h)
 
     @property
     def time_s(self) -> float:
@@ -176,13 +180,16 @@ class Boat:
 
     @property
     def truth(self) -> BoatTruth:
+        if self._truth is not None:
+            return self._truth
         n, e, psi, u, v, r, thr, delta, ddelta = self._x
         c, s = math.cos(psi), math.sin(psi)
-        return BoatTruth(
+        self._truth = BoatTruth(
             self.time_s, n, e, wrap_pi(psi), u, v, r,
             c * u - s * v + self._vc_n, s * u + c * v + self._vc_e,
             thr, delta / self.actuators.delta_max, delta, ddelta, self._vc_n, self._vc_e,
             self.disturbance.force)
+        return self._truth
 
     def sense(self) -> SensorReading:
         """Noisy GNSS position/velocity, compass heading and gyro yaw rate."""
@@ -202,8 +209,15 @@ class Boat:
         return (c * u - s * v + self._vc_n, s * u + c * v + self._vc_e, r, u_dot, v_dot, r_dot,
                 thr_dot, d_dot, dd_dot)
 
+    def _substeps(self, n_steps: int, h: float) -> None:
+        """``n_steps`` RK4 steps: :meth:`_substep` written out (:mod:`sitl.boat_rk4`), bit-identical to it."""
+        self._truth = None
+        self._x = rk4_substeps(self._x, self._k, n_steps, h, self._rk4_constants, self._delay.at, self.disturbance)
+        self._k += n_steps
+
     def _substep(self, h: float) -> None:
-        """One classical RK4 step; commands (after the delay) and sea-state forces held over it."""
+        """One classical RK4 step; commands (after the delay) and sea-state forces held over it (the
+        reference form of :meth:`_substeps`)."""
         thr_cmd, steer_cmd = self._delay.at(self._k)
         cmd = (thr_cmd, steer_cmd * self.actuators.delta_max, *self.disturbance.force)
         f = self._derivatives
@@ -223,6 +237,7 @@ class Boat:
         elif x[2] < -math.pi:
             x[2] += _TWO_PI
         x[7], x[8] = self.actuators.limit_servo(x[7], x[8])
+        self._truth = None
         self._x = x
         self._k += 1
         self.disturbance.advance()

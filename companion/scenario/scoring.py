@@ -22,7 +22,8 @@ speed_mps), course over ground clockwise from north (the RunLog ``own`` (T, 4) a
 Terms (per target; t_0 the first sample, t_c the time of the actual CPA, the minimum range):
 
 - S_safety(r_CPA): 1 for r >= r_safe, linear to 1 - gamma_nm at r_near_miss, linear to 0 at r_collision.
-- Nominal course/speed chi_0, U_0: the mean over ``nominal_window_s`` from t_0. The action onset t_a is
+- Nominal course/speed chi_0, U_0: the mean over ``nominal_window_s`` from t_0, up to the first sample off
+  the first one by an onset (an action begun at t_0 is not averaged in). The action onset t_a is
   the first sample in [t_0, t_c] with |chi - chi_0| >= onset_course or |U - U_0| >= onset_speed * U_0.
 - Action required: the CPA predicted at t_0 (Paper I eqs. 9-10, straight lines) is closer than
   ``action_required_d_cpa_m`` and ahead in time. Otherwise P_delay = P_apparent = 0.
@@ -315,7 +316,12 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
     d_cpa0 = float(distance_at(dp_n[0], dp_e[0], dv_n[0], dv_e[0], max(float(t_cpa_pred[0]), 0.0)))
     required = bool(np.isfinite(t_cpa_pred[0]) and t_cpa_pred[0] > 0.0 and d_cpa0 < cfg.action_required_d_cpa_m)
 
-    nominal = t <= t[0] + cfg.nominal_window_s
+    # the window stops at the first sample off the first one by an onset: a manoeuvre begun inside it
+    # (a planner acting at t_0) must not shift the nominal and turn a return to the route into a "port turn"
+    off0 = ((np.abs(np.degrees(wrap_pi(own[:, 2] - own[0, 2]))) >= cfg.onset_course_deg)
+            | (np.abs(own[:, 3] - own[0, 3]) >= cfg.onset_speed_frac * max(float(own[0, 3]), 1e-6)))
+    k_off = int(np.argmax(off0)) if off0.any() else t.size
+    nominal = (t <= t[0] + cfg.nominal_window_s) & (np.arange(t.size) < max(k_off, 1))
     chi0 = math.atan2(float(np.mean(np.sin(own[nominal, 2]))), float(np.mean(np.cos(own[nominal, 2]))))
     u0 = float(np.mean(own[nominal, 3]))
     win = slice(0, kc + 1)

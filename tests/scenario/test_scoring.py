@@ -72,6 +72,14 @@ def test_head_on_small_port_wander_inside_the_deadband_is_not_penalised():
     assert s.by_rule("14").penalties["port_turn"] == 0.0 and not s.serious
 
 
+def test_head_on_starboard_turn_from_the_first_second_then_back_to_the_route_is_no_port_turn():
+    """A planner acting at t_0 (turn 30 deg to starboard at 6 deg/s from t = 0), then back to the route's
+    course after the pass: the nominal is the course at t_0, not the mean over a window the turn began in."""
+    s = score_encounter(T, sample(own(Turn(0.0, 30.0, 6.0), Turn(320.0, -30.0, 6.0))), sample(HEAD_ON), CFG)
+    assert s.measures.max_port_deg < 1.0
+    assert s.by_rule("14").penalties["port_turn"] == 0.0 and not s.serious
+
+
 # ---- crossing, own ship gives way (Rules 15, 16, 8) ------------------------------------------------
 
 CROSSING_STBD = on_collision_course(STRAIGHT, 270.0, 10.0, 300.0)  # from starboard, westbound

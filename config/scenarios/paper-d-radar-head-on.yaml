@@ -5,7 +5,7 @@
 # second with 225 m / 350 m collision / safety regions (Table 3, line 2047); the target is tracked by the radar
 # (T_r = 2.4 s, r = 6.86 m, Table 2) through the PDAF (q = 0.5 m/s^2) and least-squares retrodiction over
 # N_s = 5 scans (experiment 2; experiment 1 used the raw PDAF state: --sensors radar-raw).
-# Paper D does not consider the COLREGs (line 1862): the outcome is "the ASV avoided the collision region".
+# Paper D does not consider the COLREGs (line 1867): the outcome is "the ASV avoided the collision region".
 name: paper-d-radar-head-on
 description: Head-on, DW with radar PDAF + retrodiction; target 5.2 m at 5 m/s, own ship 4 m/s, 1000 m apart.
 duration_s: 400

@@ -12,7 +12,10 @@ own_ship:
 chart:
   padding_m: 150
   polygons:
-    - [[1000, -550], [1800, -550], [1800, -250], [1000, -250]]
+    # east edge at -130 m: with its 150 m padding it closes the port side of the OSD1's track (Paper H line
+    # 3810: the obstacle blocks the port side). At -250 m the 250 m gap let the BC-MPC pass her on her port
+    # side at 77 m; at -130 m it passes on her starboard side at 137 m, 150 m from the obstacle.
+    - [[1000, -430], [1800, -430], [1800, -130], [1000, -130]]
 traffic:
   - {name: OSD1, colregs: overtaking, north_m: 700, east_m: 0, course_deg: 0, speed_mps: 2.5, length_m: 12, width_m: 3.5}
 sensors:

@@ -23,8 +23,8 @@ monotonic wall clock.
 
 from __future__ import annotations
 
+import base64
 import dataclasses
-import json
 import logging
 import threading
 import time
@@ -93,13 +93,20 @@ class AutopilotClock:
 
 class _AppSink:
     """Core output in real time: status texts as STATUSTEXT to the ground station, everything into the
-    JSON-lines decision log (``autonomy.log_path``) and the Python log."""
+    JSON-lines decision log (``autonomy.log_path``, rotated per section ``logs``) and the Python log. Every
+    record carries ``t`` (the app's clock) and ``wall`` (the tlog's clock): ``companion replay`` lines the
+    two recordings up with it."""
 
-    def __init__(self, path: Path | None):
-        self._lock = threading.Lock()
-        self._file = path.open("w") if path is not None else None
-        self.recording = self._file is not None
+    def __init__(self, path: Path | None, wall_clock: Callable[[], float] = time.time, logs_cfg=None):
+        self._log = None
+        if path is not None:
+            from companion.logs import JsonLinesLog, LogsConfig
+
+            cfg = logs_cfg or LogsConfig()
+            self._log = JsonLinesLog(path, cfg.decision_log_max_bytes, cfg.decision_log_backup_count)
+        self.recording = self._log is not None
         self.reporter = None
+        self.wall_clock = wall_clock
 
     def status(self, severity: int, text: str, time_s: float) -> None:
         if self.reporter is not None:
@@ -109,15 +116,15 @@ class _AppSink:
     def record(self, kind: str, time_s: float, fields: dict) -> None:
         if kind in ("warning", "error"):
             (log.warning if kind == "warning" else log.error)("%s", fields.get("text", fields))
-        if self._file is None:
+        out = self._log
+        if out is None:
             return
-        with self._lock:
-            self._file.write(json.dumps({"kind": kind, "t": round(time_s, 3), **fields}) + "\n")
+        out.write({"kind": kind, "t": round(time_s, 6), "wall": round(self.wall_clock(), 6), **fields})
 
     def close(self) -> None:
-        if self._file is not None:
-            self._file.close()
-            self._file = None
+        if self._log is not None:
+            self._log.close()
+            self._log = None
             self.recording = False
 
 
@@ -193,11 +200,15 @@ class AutonomyPipeline:
             return msgs, events
 
         link.poll = observed_poll  # the session has no message hook; see docs/demo.md
-        app.session.mission_listeners.append(lambda parsed: self.core.set_mission(parsed.mission, self.clock()))
+        app.session.mission_listeners.append(self._on_mission)
         app.session.fence_listeners.append(self._on_fence)
         sch = app.scheduler
         sch.add("inputs", 0.05, self._inputs_task, offset_s=0.01)
         sch.add("supervision", 1.0, self._supervision_task, offset_s=0.02)
+        for name in ("short_term", "mid_level", "high_level"):  # run and handover times, for companion replay
+            setattr(self.core, f"on_{name}", self._recording_handover(name, getattr(self.core, f"on_{name}")))
+            setattr(self.core, f"{name}_task", self._recording_run(name, getattr(self.core, f"{name}_task")))
+        schedule_t = self.clock()
         self.core.schedule(sch)
         if self.sensor_cfg is not None:
             from companion.sensors.readers import UdpDatagramReader, UdpLineReader
@@ -205,22 +216,29 @@ class AutonomyPipeline:
             intake = self.core.intake
             sc, n = self.sensor_cfg, intake.cfg.max_datagrams_per_tick
             if sc.ais_udp_port:
-                intake.readers.append(("ais", UdpLineReader(sc.ais_udp_port, sc.bind_host, clock=self.clock,
-                                                            allowed_sources=sc.allowed_sources, max_datagrams=n)))
+                intake.readers.append(("ais", _RecordedReader("ais", UdpLineReader(
+                    sc.ais_udp_port, sc.bind_host, clock=self.clock, allowed_sources=sc.allowed_sources,
+                    max_datagrams=n), self)))
             if sc.radar_udp_port:
-                intake.readers.append(("radar", UdpDatagramReader(
+                intake.readers.append(("radar", _RecordedReader("radar", UdpDatagramReader(
                     sc.radar_udp_port, sc.bind_host, clock=self.clock, allowed_sources=sc.allowed_sources,
-                    max_datagrams=n)))
+                    max_datagrams=n), self)))
             log.info("sensor inputs: %s on %s, from %s", ", ".join(f"{k} UDP" for k, _ in intake.readers)
                      or "none", sc.bind_host, ", ".join(sc.allowed_sources))
         if self.cfg.log_path:
+            from companion.logs import load_logs_config
+
             path = Path(self.cfg.log_path.replace("{time}", time.strftime("%Y%m%d-%H%M%S", time.gmtime())))
-            path.parent.mkdir(parents=True, exist_ok=True)
-            self.sink = _AppSink(path)
+            wall = app.tlog.wall_clock if getattr(app, "tlog", None) is not None else time.time
+            self.sink = _AppSink(path, wall, load_logs_config())
             self.sink.reporter = app.session.reporter
             self.core.sink = self.sink
         self.sink.record("start", self.clock(), {"pipeline": self.cfg.pipeline, "period_s": self.core.period_s,
-                                                 "control_period_s": self.core.control_period_s})
+                                                 "control_period_s": self.core.control_period_s,
+                                                 "schedule_t": schedule_t, "layers": self.cfg.layers,
+                                                 "output": self.output,
+                                                 "log_reference_every": self.cfg.log_reference_every,
+                                                 "threaded": bool(app.scheduler.threaded)})
 
     # -- inputs (loop thread) -------------------------------------------------------------------------
 
@@ -240,11 +258,41 @@ class AutonomyPipeline:
         """The link's engagement and NED origin into the core (the core's sensors task reads the UDP inputs)."""
         session = self.app.session
         if self.core.engaged and not session.supervisor.engaged:
+            self.sink.record("disengaged", now, {})
             self.core.disengaged()
         self.core.origin = session.telemetry.origin
         if self.core.origin is not None and self.core.origin is not self._chart_origin:
             self._rebuild_chart(now)
         session.mission_veto = self.core.mission_veto  # a refused mission (e.g. a waypoint on land): no engaging
+
+    def _recording_handover(self, name: str, deliver: Callable):
+        """``deliver`` (a core ``on_<layer>`` result handler) that first records when the result was handed over
+        (on the loop thread: in real time later than its release by the worker's compute time)."""
+
+        def handover(out) -> None:
+            if out is not None and self.sink.recording and getattr(out, "idle", None) is None:
+                self.sink.record("handover", self.clock(), {"task": name, "release": out.time_s})
+            deliver(out)
+
+        return handover
+
+    def _recording_run(self, name: str, task: Callable):
+        """A slow core task that records when it actually ran (its inputs are those of that instant, a few ms
+        after its release in real time; on its worker thread, hence the start's clock and wall taken first)."""
+
+        def run(release: float):
+            t, wall = self.clock(), self.sink.wall_clock()
+            out = task(release)
+            if out is not None and getattr(out, "idle", None) is None and self.sink.recording:
+                self.sink.record("run", t, {"task": name, "release": release, "wall": round(wall, 6)})
+            return out
+
+        return run
+
+    def _on_mission(self, parsed) -> None:
+        now = self.clock()
+        self.sink.record("mission", now, {"digest": parsed.digest, "waypoints": len(parsed.mission.waypoints)})
+        self.core.set_mission(parsed.mission, now)
 
     def _on_fence(self, fence) -> None:
         self._fence = fence
@@ -342,6 +390,30 @@ class AutonomyPipeline:
                                                      "sensors": dict(self.core.intake.counts),
                                                      "labels": list(self.core.labels_seen)})
         self.sink.close()
+
+
+class _RecordedReader:
+    """A UDP sensor reader whose datagrams also go into the decision log (``udp`` records: radar plots and NMEA
+    lines are no MAVLink, so the tlog does not have them; ``companion replay`` feeds them back)."""
+
+    def __init__(self, kind: str, reader, pipeline: AutonomyPipeline):
+        self.kind, self.reader, self.pipeline = kind, reader, pipeline
+
+    def poll(self, timeout_s: float = 0.0):
+        got = self.reader.poll(timeout_s)
+        sink = self.pipeline.sink
+        if got and sink.recording:
+            for rx, data in got:
+                payload = ({"b64": base64.b64encode(data).decode()} if isinstance(data, bytes | bytearray)
+                           else {"text": data})
+                sink.record("udp", rx, {"src": self.kind, **payload})
+        return got
+
+    def take_rejected(self):
+        return self.reader.take_rejected()
+
+    def close(self) -> None:
+        self.reader.close()
 
 
 def autopilot_ais_echo(track: Track, own_receiver_heard_s: Mapping[int, float], time_s: float,

@@ -36,6 +36,7 @@ SCHEMAS: tuple[tuple[str, str | None, str], ...] = (
     ("companion", "link", "companion.link.settings:LinkConfig"),
     ("companion", "follower", "companion.link.settings:FollowerConfig"),
     ("companion", "autonomy", "companion.autonomy:AutonomyConfig"),
+    ("companion", "logs", "companion.logs:LogsConfig"),
     ("control", "control", "companion.control.config:ControlConfig"),
     ("bcmpc", "short_term", "companion.planning.short_term:ShortTermConfig"),
     ("bcmpc", "bcmpc", "companion.planning.bcmpc:BcmpcConfig"),

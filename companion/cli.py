@@ -22,6 +22,8 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "scenario": ("companion.scenario.cli", "run encounter scenarios in lock-step"),
     "bench": ("companion.bench.cli", "run the speed benchmarks and write reports"),
     "demo": ("companion.demo", "SITL + companion on the default scenario, with a report"),
+    "replay": ("companion.replay", "re-run the autonomy on a recorded tlog + decision log and show where its "
+                                   "decisions differ"),
     "check-config": ("companion.check_config", "validate the effective configuration and show where each value "
                                                "came from"),
     "install-service": ("companion.install_service", "install the hardened systemd unit(s) for this installation"),

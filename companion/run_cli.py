@@ -37,7 +37,7 @@ from companion.link.settings import (
     load_follower_config,
     load_link_config,
 )
-from companion.link.tlog import TlogWriter
+from companion.link.tlog import Rotation, TlogWriter
 from companion.loop import Scheduler
 from companion.state import Mission, VesselState
 
@@ -84,10 +84,10 @@ class CompanionApp:
     """The scheduled companion: link task (50 Hz), controller (configured rate), housekeeping (1 Hz)."""
 
     def __init__(self, cfg: LinkConfig, command_source: CommandSource, *, tlog_path: str | Path | None = None,
-                 clock: Callable[[], float] = time.monotonic, notifier=None):
+                 clock: Callable[[], float] = time.monotonic, notifier=None, tlog_rotation: Rotation | None = None):
         self.cfg = cfg
         self.clock = clock
-        self.tlog = TlogWriter(tlog_path) if tlog_path else None
+        self.tlog = TlogWriter(tlog_path, rotation=tlog_rotation or Rotation()) if tlog_path else None
         self.session = LinkSession(cfg, clock, self.tlog)
         self.source = command_source
         self.notifier = notifier
@@ -151,7 +151,7 @@ def add_arguments(parser) -> None:
                              f"shipped defaults (default: ${USER_CONFIG_ENV}, else {SYSTEM_CONFIG_DIR}/)")
     parser.add_argument("--vessel", help="vessel model YAML (sets control.vessel_file)")
     parser.add_argument("--tlog", help="record both directions of the link as a .tlog here ('{time}' in the "
-                                       "name becomes the UTC start time)")
+                                       "name becomes the UTC start time; rotated per config section logs)")
     parser.add_argument("--output", choices=("direct", "guided"), help="output path (default: from the config)")
     parser.add_argument("--gcs-sysid", type=int, help="send RC overrides as this sysid (default: SYSID_MYGCS)")
     parser.add_argument("--pipeline", choices=("bcmpc", "dw", "follower"),
@@ -208,7 +208,10 @@ def main(args) -> int:
     source = build_source(autonomy, load_follower_config(), cfg.output)
     tlog = args.tlog.replace("{time}", time.strftime("%Y%m%d-%H%M%S", time.gmtime())) if args.tlog else None
     clock = AutopilotClock() if autonomy.clock == "autopilot" else time.monotonic
-    app = CompanionApp(cfg, source, tlog_path=tlog, clock=clock, notifier=_notifier())
+    from companion.logs import load_logs_config
+
+    app = CompanionApp(cfg, source, tlog_path=tlog, clock=clock, notifier=_notifier(),
+                       tlog_rotation=load_logs_config().tlog_rotation())
     if hasattr(source, "attach"):
         source.attach(app)
     signal.signal(signal.SIGTERM, app.stop)

@@ -90,3 +90,12 @@ autonomy:
     adsb_vehicle: true               # QGroundControl
   log_path: null                     # JSON-lines log of plans, references, labels, task stats ('{time}' allowed)
   log_reference_every: 1
+
+# What companion run records, rotated for a boat's SD card (companion/logs.py LogsConfig; docs/operations.md).
+logs:
+  tlog_max_bytes: 67108864           # --tlog: a new file at 64 MiB ...
+  tlog_max_age_s: 3600.0             #   ... or after an hour (0 = no limit of that kind); x.tlog -> x.tlog.1 -> ...
+  tlog_backup_count: 48              # rotated tlogs kept (0 = no count limit)
+  tlog_max_total_bytes: 2147483648   # and at most 2 GiB of them (oldest deleted first; 0 = no limit)
+  decision_log_max_bytes: 33554432   # autonomy.log_path: a new file at 32 MiB (0 = never rotate)
+  decision_log_backup_count: 20      # rotated decision logs kept

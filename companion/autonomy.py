@@ -148,6 +148,7 @@ class AutonomyPipeline:
         self.app = None
         self.clock: Callable[[], float] = time.monotonic
         self._misses_seen = 0
+        self._position_arrived = False  # a GLOBAL_POSITION_INT in the link's current batch
         self._fence = None  # the autopilot's latest valid geofence (state.Fence)
         self._chart_origin = None  # the NED origin the chart was built for
         self._chart_path = None
@@ -200,6 +201,16 @@ class AutonomyPipeline:
             return msgs, events
 
         link.poll = observed_poll  # the session has no message hook; see docs/demo.md
+        session_poll = app.session.poll
+
+        def observed_session_poll() -> None:
+            """The session's poll, then the own-ship state of the batch it has just handled."""
+            self._position_arrived = False
+            session_poll()
+            if self._position_arrived:
+                self._observe_own_state()
+
+        app.session.poll = observed_session_poll  # the app's link task and controller look it up at call time
         app.session.mission_listeners.append(self._on_mission)
         app.session.fence_listeners.append(self._on_fence)
         sch = app.scheduler
@@ -208,6 +219,10 @@ class AutonomyPipeline:
         for name in ("short_term", "mid_level", "high_level"):  # run and handover times, for companion replay
             setattr(self.core, f"on_{name}", self._recording_handover(name, getattr(self.core, f"on_{name}")))
             setattr(self.core, f"{name}_task", self._recording_run(name, getattr(self.core, f"{name}_task")))
+        for name, period in (("sensors", 0.05), ("tracks", self.core.cfg.tracks_period_s), ("short_term", None),
+                             ("mid_level", None), ("high_level", None)):
+            setattr(self.core, f"{name}_task", self._recording_release(name, period, getattr(self.core,
+                                                                                          f"{name}_task")))
         schedule_t = self.clock()
         self.core.schedule(sch)
         if self.sensor_cfg is not None:
@@ -238,7 +253,8 @@ class AutonomyPipeline:
                                                  "schedule_t": schedule_t, "layers": self.cfg.layers,
                                                  "output": self.output,
                                                  "log_reference_every": self.cfg.log_reference_every,
-                                                 "threaded": bool(app.scheduler.threaded)})
+                                                 "threaded": bool(app.scheduler.threaded),
+                                                 "clock": "autopilot" if hasattr(self.clock, "observe") else "app"})
 
     # -- inputs (loop thread) -------------------------------------------------------------------------
 
@@ -250,9 +266,14 @@ class AutonomyPipeline:
         if kind == "AIS_VESSEL":
             self.core.ingest_ais_vessel(msg, self.clock())  # bounded queue, decoded in the core's sensors task
         elif kind == "GLOBAL_POSITION_INT":
-            sample = self.app.session.telemetry.sample(self.clock())
-            if sample.state is not None:
-                self.core.observe_own(sample.state)
+            self._position_arrived = True  # sampled once the session's telemetry has taken it
+
+    def _observe_own_state(self) -> None:
+        """The own-ship state after a batch with a GLOBAL_POSITION_INT, into the core (its pose history and the
+        layers' start state): sampled after the session's telemetry handled the batch, so it is that fix."""
+        sample = self.app.session.telemetry.sample(self.clock())
+        if sample.state is not None:
+            self.core.observe_own(sample.state)
 
     def _inputs_task(self, now: float) -> None:
         """The link's engagement and NED origin into the core (the core's sensors task reads the UDP inputs)."""
@@ -288,6 +309,29 @@ class AutonomyPipeline:
             return out
 
         return run
+
+    def _recording_release(self, name: str, period_s: float | None, task: Callable):
+        """A core task that records a ``release`` when the scheduler did not release it one period after the
+        previous release (a late start re-anchors the release at the late instant; a busy slow task skips one):
+        under load that changes what the task saw, and ``companion replay`` releases it alike."""
+        last: list[float | None] = [None]
+
+        def run(release: float):
+            prev, last[0] = last[0], release
+            period = period_s if period_s is not None else self._slow_period(name)
+            if (prev is None or abs(release - prev - period) > 1e-6) and self.sink.recording:
+                self.sink.record("release", self.clock(), {"task": name, "release": release, "after": prev})
+            return task(release)
+
+        return run
+
+    def _slow_period(self, name: str) -> float:
+        core = self.core
+        if name == "short_term":
+            return core.period_s
+        if name == "mid_level":
+            return core.mid.config.period_s
+        return 1.0  # the high level's on-demand polling period (core.schedule)
 
     def _on_mission(self, parsed) -> None:
         now = self.clock()

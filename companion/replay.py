@@ -53,12 +53,13 @@ class Tolerance:
 
     command: float = 0.02  # |d throttle|, |d rudder| (both normalised to [0,1] / [-1,1])
     plan_m: float = 5.0  # largest distance between the recorded and the replayed chosen trajectory
+    track_m: float = 1.0  # largest distance between a recorded and the replayed track (the log rounds to 0.1 m)
 
 
 @dataclass(frozen=True)
 class Divergence:
     time_s: float
-    kind: str  # command | mode | label | plan | state
+    kind: str  # command | mode | label | track | plan | state
     detail: str
 
 
@@ -86,6 +87,8 @@ class ReplayReport:
     mode_mismatches: int = 0
     tracks_compared: int = 0
     label_mismatches: int = 0
+    track_mismatches: int = 0
+    max_track_m: float = 0.0
     labels_recorded: list[str] = field(default_factory=list)
     labels_replayed: list[str] = field(default_factory=list)
     plans_recorded: int = 0
@@ -123,8 +126,10 @@ class ReplayReport:
             f"max |d throttle| {self.max_d_throttle:.4f}, max |d rudder| {self.max_d_rudder:.4f} "
             f"(tolerance {self.tolerance.command:g}); {self.ticks_beyond} beyond, {self.mode_mismatches} mode "
             f"differences",
-            f"  COLREGs labels: {self.tracks_compared} track updates compared, {self.label_mismatches} differ; "
-            f"recorded {', '.join(self.labels_recorded) or 'none'}; replayed {', '.join(self.labels_replayed) or 'none'}",
+            f"  tracks: {self.tracks_compared} updates compared, {self.track_mismatches} differ (max "
+            f"{self.max_track_m:.2f} m, tolerance {self.tolerance.track_m:g} m); COLREGs labels: "
+            f"{self.label_mismatches} differ; recorded {', '.join(self.labels_recorded) or 'none'}; replayed "
+            f"{', '.join(self.labels_replayed) or 'none'}",
             f"  short-term plans: {self.plans_recorded} recorded, {self.plans_replayed} replayed, "
             f"{self.plans_compared} compared, {self.plan_mismatches} differ (max {self.max_plan_m:.1f} m, tolerance "
             f"{self.tolerance.plan_m:g} m); plan switches recorded {self.switches_recorded}, replayed "
@@ -341,6 +346,34 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
         sensors(now)
 
     core.sensors_task = sensors_task
+
+    # releases the real scheduler moved (a late start re-anchors, a busy slow task skips one): released alike
+    moved: dict[str, list[tuple[float | None, float]]] = {}
+    for r in rec.records:
+        if r.get("kind") == "release":
+            moved.setdefault(r["task"], []).append((r.get("after"), float(r["release"])))
+    scheduled = {"sensors": "sensors", "tracks": "tracks", "short_term": core.task_name, "mid_level": "midlevel",
+                 "high_level": "highlevel"}
+
+    def released_as_recorded(name: str, fn):
+        todo = sorted(moved.get(name, ()), key=lambda x: x[1])
+
+        def task(release: float):
+            while todo and todo[0][1] < release - 1e-6:
+                todo.pop(0)
+            if todo:
+                after, at = todo[0]
+                if abs(at - release) <= 1e-6:
+                    todo.pop(0)
+                elif (after is None or after < release - 1e-6) and release < at:
+                    sch._tasks[scheduled[name]].next_due = at  # this release did not happen; the next one is at
+                    return _DEFERRED
+            return fn(release)
+
+        return task
+
+    for name in scheduled:
+        setattr(core, f"{name}_task", released_as_recorded(name, getattr(core, f"{name}_task")))
     sch.add("inputs", 0.05, inputs_task, offset_s=0.01)
     core.schedule(sch)
     next_due = [clock["t"]]
@@ -353,7 +386,8 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
     replay_tracks: dict[float, dict] = {}
 
     def on_tracks(tracks, update, now):
-        replay_tracks[round(now, 6)] = {t.track_id: core.colregs.label(t.track_id).name for t in tracks}
+        replay_tracks[round(now, 6)] = {t.track_id: (core.colregs.label(t.track_id).name, t.north_m, t.east_m)
+                                        for t in tracks}
 
     core.track_listeners.append(on_tracks)
 
@@ -378,21 +412,16 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
     batch_wall = [None]
 
     def flush_batch() -> None:
-        """One poll: the pipeline samples the state on each GLOBAL_POSITION_INT before the session handles the
-        batch (so the core sees the previous position), then the session's telemetry takes every frame."""
+        """One poll, as the pipeline sees it: AIS_VESSEL into the core's queue, the session's telemetry takes every
+        frame, then -- if the batch had a GLOBAL_POSITION_INT -- the own-ship state of that fix into the core."""
         if not batch:
             return
         now = app_time(batch_wall[0])
         advance(now)
         clock["t"] = max(clock["t"], now)
         for m in batch:
-            kind = m.get_type()
-            if kind == "AIS_VESSEL":
+            if m.get_type() == "AIS_VESSEL":
                 core.ingest_ais_vessel(m, now)
-            elif kind == "GLOBAL_POSITION_INT":
-                sample = telemetry.sample(now)
-                if sample.state is not None:
-                    core.observe_own(sample.state)
         for m in batch:
             telemetry.handle(m, now)
             kind = m.get_type()
@@ -405,6 +434,10 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
                     mission_count[0] = int(m.count)
                 else:
                     mission_items[int(m.seq)] = RawMissionItem.from_msg(m)
+        if any(m.get_type() == "GLOBAL_POSITION_INT" for m in batch):
+            sample = telemetry.sample(now)
+            if sample.state is not None:
+                core.observe_own(sample.state)
         batch.clear()
 
     for wall, _, _, kind, obj in events:
@@ -485,19 +518,31 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
             prev_mode = got["mode"]
     flush_batch()
 
-    # COLREGs labels per tracks update, and the short-term plans
+    # the tracks (which, where) and their COLREGs labels per tracks update, and the short-term plans
     seen_rec, seen_rep = set(), set()
     for t, r in recorded_tracks.items():
-        want = {x["id"]: x["label"] for x in r["tracks"]}
-        seen_rec.update(want.values())
+        want = {x["id"]: x for x in r["tracks"]}
+        seen_rec.update(x["label"] for x in want.values())
         got = replay_tracks.get(t)
         if got is None:
             continue
-        seen_rep.update(got.values())
+        seen_rep.update(x[0] for x in got.values())
         report.tracks_compared += 1
-        if got != want:
+        if set(got) != set(want):
+            report.track_mismatches += 1
+            report.add(Divergence(t, "track", f"tracks {sorted(set(want) - set(got))} recorded but not replayed, "
+                                              f"{sorted(set(got) - set(want))} replayed but not recorded"))
+        common = sorted(set(got) & set(want))
+        dist = max((math.hypot(got[k][1] - want[k]["n"], got[k][2] - want[k]["e"]) for k in common), default=0.0)
+        report.max_track_m = max(report.max_track_m, dist)
+        if dist > tolerance.track_m and set(got) == set(want):
+            report.track_mismatches += 1
+            report.add(Divergence(t, "track", f"a track {dist:.1f} m from where it was recorded"))
+        labels = {k: got[k][0] for k in common}
+        if labels != {k: want[k]["label"] for k in common}:
             report.label_mismatches += 1
-            report.add(Divergence(t, "label", f"tracks/labels {got} vs recorded {want}"))
+            report.add(Divergence(t, "label", f"labels {labels} vs recorded "
+                                              f"{ {k: want[k]['label'] for k in common} }"))
     report.labels_recorded, report.labels_replayed = sorted(seen_rec), sorted(seen_rep)
     rec_plans = [r for r in rec.records if r.get("kind") == "plan"]
     report.plans_recorded, report.plans_replayed = len(rec_plans), len(sink.plans)
@@ -541,6 +586,8 @@ def add_arguments(parser) -> None:
                         help="largest |d throttle| / |d rudder| that is no divergence (default: %(default)s)")
     parser.add_argument("--plan-tolerance-m", type=float, default=Tolerance.plan_m,
                         help="largest distance between chosen trajectories (default: %(default)s m)")
+    parser.add_argument("--track-tolerance-m", type=float, default=Tolerance.track_m,
+                        help="largest distance between a recorded and a replayed track (default: %(default)s m)")
     parser.add_argument("--report", help="write the comparison as JSON here")
 
 
@@ -553,8 +600,8 @@ def main(args) -> int:
     logs = args.log or [str(tlog0.with_name("autonomy.jsonl"))]
     if args.config is None and (tlog0.parent / "companion.yaml").is_file():
         args.config = str(tlog0.parent / "companion.yaml")
-    if not (args.tolerance >= 0 and args.plan_tolerance_m >= 0):
-        raise ConfigError("--tolerance and --plan-tolerance-m must be >= 0")
+    if not (args.tolerance >= 0 and args.plan_tolerance_m >= 0 and args.track_tolerance_m >= 0):
+        raise ConfigError("--tolerance, --plan-tolerance-m and --track-tolerance-m must be >= 0")
     args.vessel = None
     activate_config(args)
     from companion.core import load_autonomy_config
@@ -563,7 +610,8 @@ def main(args) -> int:
     try:
         rec = load_recording(args.tlog, logs, link_cfg.vehicle_sysid, link_cfg.autopilot_compid)
         report = replay(rec, load_autonomy_config(), load_follower_config(), link_cfg, handover=args.handover,
-                        tolerance=Tolerance(args.tolerance, args.plan_tolerance_m))
+                        tolerance=Tolerance(args.tolerance, args.plan_tolerance_m,
+                                                            args.track_tolerance_m))
     except ReplayError as exc:
         print(f"companion replay: {exc}", file=sys.stderr)
         return 2

@@ -1,11 +1,14 @@
 """companion replay: a real companion session (CompanionApp + the autonomy pipeline against the bundled SITL over
-TCP, lock-step on simulation time, tlog + decision log written to real files) is replayed offline; the replay
-reproduces its decisions, and a tampered tlog is reported as a divergence."""
+TCP, lock-step on simulation time, the ferry's AIS as AIS_VESSEL on the link, radar plots and NMEA AIS over real
+UDP sockets, tlog + decision log written to real files) is replayed offline. The replay reproduces its decisions
+and tracks; a tampered tlog, and a decision log without the UDP datagrams, are reported as divergences where they
+change a decision. One module-scoped recording serves every test."""
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import socket
 
 import pytest
 
@@ -13,7 +16,7 @@ from companion.autonomy import AutonomyConfig, AutonomyPipeline
 from companion.link.connection import mavutil
 from companion.link.settings import LinkConfig, load_follower_config
 from companion.link.tlog import read_frames
-from companion.replay import Tolerance, load_recording, replay
+from companion.replay import Recording, Tolerance, load_recording, replay
 from companion.run_cli import CompanionApp
 from companion.scenario.format import scenario_from_mapping
 from sitl.config import load_sitl_config
@@ -22,13 +25,19 @@ from sitl.mission_server import MissionItem
 from sitl.scenario_traffic import simulator_for_scenario
 
 STEP_S = 0.02
+ENGAGED_S = 16.0
 EPOCH = 1.8e9  # the tlog's UNIX time = EPOCH + simulation time (lock-step: the wall clock is the simulator's)
 ENCOUNTER = {
     "name": "replay-head-on", "duration_s": 60,
     "own_ship": {"north_m": 0, "east_m": 0, "course_deg": 0, "speed_mps": 0,
                  "trajectory": {"waypoints": [[0, 0], [900, 0]], "speed_mps": 5}},
-    "traffic": [{"name": "ferry", "colregs": "head-on", "ais_class": "A", "north_m": 420, "east_m": 10,
-                 "course_deg": 180, "speed_mps": 3, "length_m": 30, "width_m": 8}],
+    "traffic": [
+        {"name": "ferry", "colregs": "head-on", "ais_class": "A", "north_m": 300, "east_m": 10,
+         "course_deg": 180, "speed_mps": 3, "length_m": 30, "width_m": 8},
+        # no AIS: only the radar over UDP sees it
+        {"name": "skiff", "north_m": 250, "east_m": 200, "course_deg": 270, "speed_mps": 2, "length_m": 8,
+         "width_m": 3},
+    ],
 }
 
 
@@ -45,14 +54,18 @@ def _run(sim, app, gcs, seconds, until=None):
 
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
-    """~25 s engaged on a head-on encounter: tlog + decision log of a real session."""
+    """~16 s engaged on a head-on encounter with a radar-only crosser: tlog + decision log of a real session."""
     out = tmp_path_factory.mktemp("replay")
     sc = scenario_from_mapping(ENCOUNTER)
     cfg = load_sitl_config()
     gcs_port, port = free_local_port(), free_local_port()
+    radar_port, nmea_port = free_local_port(socket.SOCK_DGRAM), free_local_port(socket.SOCK_DGRAM)
+    (out / "sensors.yaml").write_text(f"inputs:\n  ais_udp_port: {nmea_port}\n  radar_udp_port: {radar_port}\n")
     ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=gcs_port, companion_tcp_port=port, udp_out_port=0)
-    sim, traffic = simulator_for_scenario(dataclasses.replace(cfg, endpoints=ep), sc)
-    pipeline = AutonomyPipeline(AutonomyConfig(pipeline="bcmpc", log_path=str(out / "autonomy.jsonl")),
+    sim, traffic = simulator_for_scenario(dataclasses.replace(cfg, endpoints=ep), sc, start_s=None,
+                                          radar_udp=f"127.0.0.1:{radar_port}", ais_udp=f"127.0.0.1:{nmea_port}")
+    pipeline = AutonomyPipeline(AutonomyConfig(pipeline="bcmpc", log_path=str(out / "autonomy.jsonl"),
+                                               sensor_inputs=True, sensors_file=str(out / "sensors.yaml")),
                                 load_follower_config(), "direct")
     app = CompanionApp(dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{port}"), pipeline,
                        clock=lambda: sim.time_s, tlog_path=out / "companion.tlog")
@@ -69,59 +82,83 @@ def recorded(tmp_path_factory):
         assert _run(sim, app, gcs, 20.0, until=lambda: app.session.mission is not None and app.session.output
                     and app.session.supervisor.idle_confirmed)
         gcs.mav.command_long_send(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0)  # arm
-        _run(sim, app, gcs, 1.0)
+        _run(sim, app, gcs, 0.5)
         gcs.mav.command_long_send(1, 1, 176, 0, 1, 0, 0, 0, 0, 0, 0)  # MANUAL
         assert _run(sim, app, gcs, 10.0, until=lambda: app.session.supervisor.engaged)
         traffic.begin(sim.time_s)
-        _run(sim, app, gcs, 25.0)
+        _run(sim, app, gcs, ENGAGED_S)
     finally:
         app.shutdown()
         pipeline.close()
         gcs.close()
         traffic.close()
         sim.stop()
+    assert traffic.sent["radar_scans"] >= 5 and traffic.sent["nmea_lines"] >= 2
     return out
 
 
-def _replay(out, tlog=None, **kw):
-    link = LinkConfig()
-    rec = load_recording([tlog or out / "companion.tlog"], [out / "autonomy.jsonl"])
-    return replay(rec, AutonomyConfig(), load_follower_config(), link, **kw)
+def _load(out, tlog=None) -> Recording:
+    return load_recording([tlog or out / "companion.tlog"], [out / "autonomy.jsonl"])
 
 
-def test_the_replay_reproduces_the_recorded_decisions(recorded):
-    report = _replay(recorded)
-    assert report.ticks >= 200 and report.ticks_compared == report.ticks  # every engaged 10 Hz tick
-    assert report.plans_recorded >= 4 and report.plans_compared == report.plans_recorded
+def _replay(rec: Recording, **kw):
+    return replay(rec, AutonomyConfig(), load_follower_config(), LinkConfig(), **kw)
+
+
+def _records(out) -> list[dict]:
+    return [json.loads(x) for x in (out / "autonomy.jsonl").read_text().splitlines()]
+
+
+def test_the_replay_reproduces_the_recorded_decisions_and_tracks(recorded):
+    records = _records(recorded)
+    assert {r["src"] for r in records if r["kind"] == "udp"} == {"ais", "radar"}  # both UDP inputs were recorded
+    last = [r for r in records if r["kind"] == "tracks"][-1]["tracks"]
+    sources = {t["src"] for t in last}
+    assert "radar" in sources, last  # the skiff: a track only the radar datagrams made
+    report = _replay(_load(recorded))
+    assert report.ticks >= 140 and report.ticks_compared == report.ticks  # every engaged 10 Hz tick
+    assert report.plans_recorded >= 3 and report.plans_compared == report.plans_recorded
     assert "HO" in report.labels_recorded  # the head-on situation was labelled, and the replay labels it alike
     assert report.ok, report.summary()
     assert report.max_d_throttle <= Tolerance().command and report.max_d_rudder <= Tolerance().command
-    assert report.label_mismatches == 0 and report.plan_mismatches == 0
+    assert report.tracks_compared >= 10 and report.label_mismatches == 0 and report.track_mismatches == 0
+    assert report.max_track_m <= Tolerance().track_m and report.plan_mismatches == 0
 
 
 def test_a_tampered_inbound_message_is_a_divergence(recorded, tmp_path):
     """One GLOBAL_POSITION_INT in the middle of the engagement says the boat goes 2 m/s faster: the replayed
     controller answers it differently from the recorded one, and the replay says where."""
-    records = [json.loads(x) for x in (recorded / "autonomy.jsonl").read_text().splitlines()]
-    refs = [r for r in records if r["kind"] == "ref"]
+    refs = [r for r in _records(recorded) if r["kind"] == "ref"]
     target_wall = refs[len(refs) // 2]["wall"] - 0.05
     mav = mavutil.mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
     data = bytearray()
     tampered = None
     raw = (recorded / "companion.tlog").read_bytes()
-    frames = list(read_frames(recorded / "companion.tlog"))
-    for wall, m in frames:
+    for wall, m in read_frames(recorded / "companion.tlog"):
         buf = m.get_msgbuf()
         if tampered is None and m.get_type() == "GLOBAL_POSITION_INT" and wall >= target_wall:
             m.vx += 200  # cm/s north
             mav.seq = m.get_seq()
             buf = m.pack(mav)
             tampered = wall
-        data += int(wall * 1e6).to_bytes(8, "big") + bytes(buf)
+        data += int(round(wall * 1e6)).to_bytes(8, "big") + bytes(buf)
     assert tampered is not None and len(data) == len(raw)
     path = tmp_path / "tampered.tlog"
     path.write_bytes(bytes(data))
-    report = _replay(recorded, tlog=path)
+    report = _replay(_load(recorded, tlog=path))
     assert not report.ok
     first = report.first
     assert first.kind == "command" and abs((first.time_s + EPOCH) - tampered) < 0.5, report.summary()
+
+
+def test_without_the_radar_datagrams_the_replay_loses_the_radar_track(recorded):
+    """The radar plots reached the companion over UDP, not MAVLink: the replay takes them from the decision log's
+    ``udp`` records. Without them the radar-only track is not there and the replay reports it."""
+    rec = _load(recorded)
+    radar_only = {t["id"] for r in rec.records if r["kind"] == "tracks" for t in r["tracks"] if t["src"] == "radar"}
+    assert radar_only
+    stripped = Recording(rec.frames, [r for r in rec.records if not (r["kind"] == "udp" and r["src"] == "radar")])
+    report = _replay(stripped)
+    assert not report.ok and report.track_mismatches > 0
+    missing = [d for d in report.divergences if d.kind == "track"]
+    assert missing and any(str(i) in missing[0].detail for i in radar_only), report.summary()

@@ -1,7 +1,14 @@
-"""Log lines for the journal: under systemd (``$JOURNAL_STREAM`` set) no timestamp of our own (journald
-stamps each line) and a ``<N>`` syslog priority prefix, so ``journalctl -p warning -u companion`` filters
-by level; ``layer=`` is the emitting module (link, autonomy, planning, ...). Elsewhere: the usual
-timestamped lines."""
+"""What the companion writes down: log lines, and the rotation of its two recordings (docs/operations.md).
+
+- Log lines for the journal: under systemd (``$JOURNAL_STREAM`` set) no timestamp of our own (journald
+  stamps each line) and a ``<N>`` syslog priority prefix, so ``journalctl -p warning -u companion`` filters
+  by level; ``layer=`` is the emitting module (link, autonomy, planning, ...). Elsewhere: the usual
+  timestamped lines.
+- :class:`LogsConfig` (config section ``logs``): when the tlog (``companion/link/tlog.py``) and the decision
+  log start a new file and how many old ones are kept, sized for a boat's SD card.
+- :class:`JsonLinesLog`: the decision log (``autonomy.log_path``), one JSON record a line, rotated by size
+  (``x.jsonl`` -> ``x.jsonl.1`` ...) without splitting a line; :func:`read_json_lines` reads the files back
+  for ``companion replay`` and reports."""
 
 from __future__ import annotations
 

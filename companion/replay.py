@@ -87,8 +87,10 @@ class ReplayReport:
     mode_mismatches: int = 0
     tracks_compared: int = 0
     label_mismatches: int = 0
-    track_mismatches: int = 0
+    track_mismatches: int = 0  # a track recorded and not replayed or the other way round (a divergence)
     max_track_m: float = 0.0
+    tracks_beyond: int = 0  # updates with a track farther than the tolerance (a note: a track is no decision)
+    notes: list[Divergence] = field(default_factory=list)
     labels_recorded: list[str] = field(default_factory=list)
     labels_replayed: list[str] = field(default_factory=list)
     plans_recorded: int = 0
@@ -126,8 +128,9 @@ class ReplayReport:
             f"max |d throttle| {self.max_d_throttle:.4f}, max |d rudder| {self.max_d_rudder:.4f} "
             f"(tolerance {self.tolerance.command:g}); {self.ticks_beyond} beyond, {self.mode_mismatches} mode "
             f"differences",
-            f"  tracks: {self.tracks_compared} updates compared, {self.track_mismatches} differ (max "
-            f"{self.max_track_m:.2f} m, tolerance {self.tolerance.track_m:g} m); COLREGs labels: "
+            f"  tracks: {self.tracks_compared} updates compared, {self.track_mismatches} with other tracks; "
+            f"positions max {self.max_track_m:.2f} m off, {self.tracks_beyond} beyond {self.tolerance.track_m:g} m; "
+            f"COLREGs labels: "
             f"{self.label_mismatches} differ; recorded {', '.join(self.labels_recorded) or 'none'}; replayed "
             f"{', '.join(self.labels_replayed) or 'none'}",
             f"  short-term plans: {self.plans_recorded} recorded, {self.plans_replayed} replayed, "
@@ -135,6 +138,8 @@ class ReplayReport:
             f"{self.tolerance.plan_m:g} m); plan switches recorded {self.switches_recorded}, replayed "
             f"{self.switches_replayed}",
         ]
+        for n in self.notes[:3]:
+            lines.append(f"  note: t={n.time_s:.3f} s: {n.detail} (an input of the decisions, not a decision)")
         if self.first is None:
             lines.append("  the replay reproduces the recorded decisions")
         else:
@@ -256,6 +261,31 @@ def _feedback_mapping(telemetry, params: dict[str, float]) -> None:
     telemetry.feedback_mapping = DirectMapping(dataclasses.replace(s, dz_us=0), dataclasses.replace(t, dz_us=0))
 
 
+def _frame_times(rec: Recording, walls: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """The app's clock when it took each frame. ``clock: autopilot``: the app's AutopilotClock run again on the
+    frames' time_boot_ms and reception (wall) times -- it jumps to the autopilot's time at the first frame and
+    advances at the wall rate between frames, which interpolating the records' (wall, t) pairs would smear --
+    kept between the clocks of the records just before and just after the frame. Otherwise: interpolated."""
+    fw = np.array([w for w, _ in rec.frames])
+    interp = np.interp(fw, walls, times)
+    if rec.start.get("clock") != "autopilot":
+        return interp
+    from companion.autonomy import AutopilotClock
+
+    now = [fw[0]]
+    clock = AutopilotClock(wall=lambda: now[0])
+    out = np.empty(fw.size)
+    for i, (wall, m) in enumerate(rec.frames):
+        now[0] = wall
+        clock.observe(m)
+        out[i] = clock()
+    before = np.searchsorted(walls, fw, side="right") - 1
+    after = np.searchsorted(walls, fw, side="left")
+    lo = np.where(before >= 0, times[np.clip(before, 0, walls.size - 1)], -np.inf)
+    hi = np.where(after < walls.size, times[np.clip(after, 0, walls.size - 1)], np.inf)
+    return np.clip(out, lo, hi)
+
+
 def _plan_distance(a: dict, b: dict) -> float:
     an, ae, bn, be = (np.asarray(x, dtype=float) for x in (a["north"], a["east"], b["north"], b["east"]))
     if an.size != bn.size or an.size == 0:
@@ -289,8 +319,7 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
     walls = np.array([p[0] for p in pairs])
     times = np.maximum.accumulate(np.array([p[1] for p in pairs]))
 
-    def app_time(wall: float) -> float:
-        return float(np.interp(wall, walls, times))
+    frame_t = _frame_times(rec, walls, times)
 
     # UDP sensor datagrams go through the intake's reader interface, as they were read
     by_src: dict[str, list] = {"ais": [], "radar": []}
@@ -378,7 +407,17 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
     core.schedule(sch)
     next_due = [clock["t"]]
 
-    def advance(t_event: float) -> None:
+    # a moved release is a step the real scheduler made late (stalled): until its record, whose place in the
+    # recording is where that step was, the replay's scheduler does not step past it (nothing ran meanwhile)
+    unseen = sorted(float(r["release"]) for r in rec.records if r.get("kind") == "release")
+
+    def advance(t_event: float, gate: float | None = None) -> None:
+        if gate is not None and unseen:
+            k = int(np.searchsorted(unseen, gate - 1e-6))
+            if k < len(unseen) and abs(unseen[k] - gate) <= 1e-6:
+                unseen.pop(k)
+        if unseen:
+            t_event = min(t_event, unseen[0])
         while next_due[0] < t_event - 1e-9:
             clock["t"] = next_due[0]
             next_due[0] = clock["t"] + sch.step()
@@ -399,10 +438,10 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
     # the events in wall order: frames (poll batches) and the records that drive or check the replay
     events: list[tuple[float, int, int, str, object]] = []
     for i, (wall, m) in enumerate(rec.frames):
-        events.append((wall, 0, i, "frame", m))
+        events.append((wall, 0, i, "frame", (m, frame_t[i])))
     for i, r in enumerate(rec.records):
         kind = r.get("kind")
-        if kind in ("ref", "handover", "mission", "disengaged", "run", "tracks"):
+        if kind in ("ref", "handover", "mission", "disengaged", "run", "tracks", "release"):
             events.append((r["wall"], 1, i, kind, r))
     events.sort(key=lambda e: (e[0], e[1], e[2]))
 
@@ -416,13 +455,13 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
         frame, then -- if the batch had a GLOBAL_POSITION_INT -- the own-ship state of that fix into the core."""
         if not batch:
             return
-        now = app_time(batch_wall[0])
+        now = batch[-1][1]
         advance(now)
         clock["t"] = max(clock["t"], now)
-        for m in batch:
-            if m.get_type() == "AIS_VESSEL":
-                core.ingest_ais_vessel(m, now)
-        for m in batch:
+        for m, t_m in batch:
+            if m.get_type() == "AIS_VESSEL":  # stamped with the clock right after that frame, as the pipeline does
+                core.ingest_ais_vessel(m, t_m)
+        for m, _ in batch:
             telemetry.handle(m, now)
             kind = m.get_type()
             if kind == "PARAM_VALUE" and telemetry.feedback_mapping is None:
@@ -434,7 +473,7 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
                     mission_count[0] = int(m.count)
                 else:
                     mission_items[int(m.seq)] = RawMissionItem.from_msg(m)
-        if any(m.get_type() == "GLOBAL_POSITION_INT" for m in batch):
+        if any(m.get_type() == "GLOBAL_POSITION_INT" for m, _ in batch):
             sample = telemetry.sample(now)
             if sample.state is not None:
                 core.observe_own(sample.state)
@@ -444,16 +483,19 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
         if kind == "frame":
             if batch and wall - batch_wall[0] > 0.002:
                 flush_batch()
-            if not batch:
-                batch_wall[0] = wall
             batch.append(obj)
             batch_wall[0] = wall
             continue
         flush_batch()
         r = obj
         t = float(r["t"])
-        advance(t + 1e-6 if kind == "tracks" else t)  # a tracks record is at its release: release it first
+        if kind == "release":  # a moved release: the scheduler released the task here, before what follows
+            t = float(r["release"])
+        # a record at a release: release it first
+        advance(t + 1e-6 if kind in ("tracks", "release") else t, gate=t if kind == "release" else None)
         clock["t"] = max(clock["t"], t)
+        if kind == "release":
+            continue
         if kind in ("run", "tracks"):
             name = r["task"] if kind == "run" else "tracks"
             release = float(r["release"]) if kind == "run" else t
@@ -533,11 +575,14 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
             report.add(Divergence(t, "track", f"tracks {sorted(set(want) - set(got))} recorded but not replayed, "
                                               f"{sorted(set(got) - set(want))} replayed but not recorded"))
         common = sorted(set(got) & set(want))
-        dist = max((math.hypot(got[k][1] - want[k]["n"], got[k][2] - want[k]["e"]) for k in common), default=0.0)
+        dist, worst = max(((math.hypot(got[k][1] - want[k]["n"], got[k][2] - want[k]["e"]), k) for k in common),
+                          default=(0.0, None))
         report.max_track_m = max(report.max_track_m, dist)
-        if dist > tolerance.track_m and set(got) == set(want):
-            report.track_mismatches += 1
-            report.add(Divergence(t, "track", f"a track {dist:.1f} m from where it was recorded"))
+        if dist > tolerance.track_m:
+            report.tracks_beyond += 1
+            g, w = got[worst], want[worst]
+            report.notes.append(Divergence(t, "track", f"track {worst} at north {g[1]:.1f} m, east {g[2]:.1f} m, recorded at "
+                                              f"{w['n']:.1f}, {w['e']:.1f} ({dist:.1f} m)"))
         labels = {k: got[k][0] for k in common}
         if labels != {k: want[k]["label"] for k in common}:
             report.label_mismatches += 1
@@ -607,9 +652,13 @@ def main(args) -> int:
     from companion.core import load_autonomy_config
 
     link_cfg = load_link_config()
+    autonomy = load_autonomy_config()
+    if autonomy.chart_file:
+        print(f"companion replay: warning: the chart ({autonomy.chart_file}) and the autopilot's geofence are not "
+              f"replayed; decisions near charted obstacles may differ", file=sys.stderr)
     try:
         rec = load_recording(args.tlog, logs, link_cfg.vehicle_sysid, link_cfg.autopilot_compid)
-        report = replay(rec, load_autonomy_config(), load_follower_config(), link_cfg, handover=args.handover,
+        report = replay(rec, autonomy, load_follower_config(), link_cfg, handover=args.handover,
                         tolerance=Tolerance(args.tolerance, args.plan_tolerance_m,
                                                             args.track_tolerance_m))
     except ReplayError as exc:

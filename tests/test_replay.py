@@ -86,7 +86,16 @@ def recorded(tmp_path_factory):
         gcs.mav.command_long_send(1, 1, 176, 0, 1, 0, 0, 0, 0, 0, 0)  # MANUAL
         assert _run(sim, app, gcs, 10.0, until=lambda: app.session.supervisor.engaged)
         traffic.begin(sim.time_s)
-        _run(sim, app, gcs, ENGAGED_S)
+        probes = []
+
+        def probe() -> bool:  # after every step: the core's own-ship state vs the session's newest fix
+            own, fix = pipeline.core.own, app.session.telemetry.sample(sim.time_s).state
+            if own is not None and fix is not None:
+                probes.append([own.time_s, own.north_m, own.east_m, fix.time_s, fix.north_m, fix.east_m])
+            return False
+
+        _run(sim, app, gcs, ENGAGED_S, until=probe)
+        (out / "own_probes.json").write_text(json.dumps(probes))
     finally:
         app.shutdown()
         pipeline.close()
@@ -162,3 +171,13 @@ def test_without_the_radar_datagrams_the_replay_loses_the_radar_track(recorded):
     assert not report.ok and report.track_mismatches > 0
     missing = [d for d in report.divergences if d.kind == "track"]
     assert missing and any(str(i) in missing[0].detail for i in radar_only), report.summary()
+
+
+def test_the_core_plans_from_the_newest_position_fix(recorded):
+    """The own-ship state the layers plan from (and the radar compensation's newest pose) is the fix of the
+    GLOBAL_POSITION_INT just received, not the one before it: sampled after the session handled the batch."""
+    probes = json.loads((recorded / "own_probes.json").read_text())
+    assert len(probes) >= 500
+    lagging = [p for p in probes if (p[0], p[1], p[2]) != (p[3], p[4], p[5])]
+    assert not lagging, f"{len(lagging)} of {len(probes)} steps: core state at t={lagging[0][0]:.3f}, newest fix " \
+                        f"at t={lagging[0][3]:.3f}"

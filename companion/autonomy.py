@@ -459,6 +459,11 @@ class _RecordedReader:
     def close(self) -> None:
         self.reader.close()
 
+    def __getattr__(self, name: str):
+        if name == "reader":  # not set yet (copy, pickle): no recursion
+            raise AttributeError(name)
+        return getattr(self.reader, name)  # the reader's socket, counters ...: as without the recording
+
 
 def autopilot_ais_echo(track: Track, own_receiver_heard_s: Mapping[int, float], time_s: float,
                        window_s: float) -> bool:

@@ -15,7 +15,6 @@ import math
 import socket
 import time
 
-import numpy as np
 import pytest
 
 from companion.autonomy import AutonomyConfig, AutonomyPipeline
@@ -30,7 +29,8 @@ from tests.faults.common import PARAMS, SignedGcs, texts
 from tests.link.harness import sent_by
 
 STEP_S = 0.02
-LOOP_BOUND_MS = 100.0  # one controller period: loop-thread work longer than this starves the controller
+# The loop thread's work per tick under a flood is a benchmark (companion bench sensors, bench/sensors.md),
+# not a timed assertion: here the controller's 10 Hz in simulated time is what is asserted.
 
 SCENARIO = {
     "name": "sensor-faults", "duration_s": 600,
@@ -93,15 +93,6 @@ class Rig:
         assert self.run(10.0, until=lambda: self.s.supervisor.engaged), self.s.supervisor.last_reason
         assert self.run(30.0, until=lambda: self.sim.boat.truth.sog_mps > 4.0)
 
-    def mark(self) -> int:
-        return len(self.step_wall_s)
-
-    def loop_p99_ms(self, since: int) -> float:
-        """p99 of the loop thread's step time since ``mark()``. The short-term layer runs inline here (on its
-        own thread in ``companion run``); its steps, one in 250, are above the p99."""
-        ms = np.asarray(self.step_wall_s[since:]) * 1e3
-        return float(np.percentile(ms, 99))
-
     def cmp_texts(self) -> list[str]:
         return [t for t in texts(self.gcs) if t.startswith("CMP:")]
 
@@ -136,12 +127,11 @@ def test_ais_garbage_over_udp_is_dropped_and_the_boat_sails_on(rig, caplog):
     rig.engage()
     overrides = sent_by(rig.sim, {"RC_CHANNELS_OVERRIDE"})
     texts_before = len(rig.cmp_texts())
-    t0, k0 = rig.sim.time_s, rig.mark()
+    t0 = rig.sim.time_s
     rig.sim.inject("ais_garbage", duration_s=10.0, rate_hz=200.0)
     rig.run(12.0)
     assert rig.sim.faults.sent["ais_garbage"] >= 1900
     _commanded_throughout(rig, overrides, t0, 12.0)
-    assert rig.loop_p99_ms(k0) < LOOP_BOUND_MS, rig.loop_p99_ms(k0)
     assert len(rig.cmp_texts()) - texts_before <= 10  # no STATUSTEXT flood from garbage
     assert len([r for r in caplog.records if r.levelname in ("WARNING", "ERROR")
                 and "deadline" not in r.getMessage()]) <= 50, "log flood"  # rate-limited (issue 17 item 9)
@@ -153,12 +143,11 @@ def test_ais_vessel_flood_over_mavlink_does_not_starve_the_controller(rig):
     rig.engage()
     overrides = sent_by(rig.sim, {"RC_CHANNELS_OVERRIDE"})
     texts_before = len(rig.cmp_texts())
-    t0, k0 = rig.sim.time_s, rig.mark()
+    t0 = rig.sim.time_s
     rig.sim.inject("ais_flood", duration_s=5.0, rate_hz=1000.0, targets=10000)
     rig.run(7.0, stall_s=5.0)
     assert rig.sim.faults.sent["ais_flood"] >= 4900
     _commanded_throughout(rig, overrides, t0, 7.0)
-    assert rig.loop_p99_ms(k0) < LOOP_BOUND_MS, rig.loop_p99_ms(k0)
     assert len(rig.cmp_texts()) - texts_before <= 20  # told, rate-limited (not 1400 chunks)
     assert len(rig.pipeline.tracker.tracks(rig.sim.time_s)) <= 200  # a cap on tracked targets
 
@@ -166,11 +155,10 @@ def test_ais_vessel_flood_over_mavlink_does_not_starve_the_controller(rig):
 def test_radar_clutter_storm_keeps_the_boat_safe(rig):
     rig.engage()
     overrides = sent_by(rig.sim, {"RC_CHANNELS_OVERRIDE"})
-    t0, k0 = rig.sim.time_s, rig.mark()
+    t0 = rig.sim.time_s
     rig.sim.inject("radar_clutter", duration_s=12.0, plots=600)  # 30x the usual clutter; a scan fits a datagram
     rig.run(20.0)
     assert rig.sim.faults.sent["radar_clutter"] >= 4 * 600 and rig.pipeline.counts["radar_scans"] >= 6
     _commanded_throughout(rig, overrides, t0, 20.0)
-    assert rig.loop_p99_ms(k0) < LOOP_BOUND_MS, rig.loop_p99_ms(k0)
     assert rig.pipeline.counts["plan_failures"] == 0
     assert _clear_of_traffic(rig) > 50.0

@@ -213,7 +213,8 @@ def test_a_scan_without_its_pose_waits_boundedly_then_is_dropped():
 def test_malformed_radar_datagrams_give_one_warning_per_interval_with_the_count(caplog):
     clock = Clock()
     cfg = load(CONFIG_DIR / "sensors.yaml", IntakeConfig, section="intake")
-    intake = SensorIntake(cfg, Tracker(), PoseHistory())  # no status sink: the log only
+    intake = SensorIntake(cfg, Tracker(), PoseHistory(), timer=lambda: 0.0)  # no status sink: the log only;
+    # a work budget that never runs out: what is counted must not depend on the machine's load
     reader = UdpDatagramReader(0, "127.0.0.1", clock=clock)
     intake.readers.append(("radar", reader))
     tx = _sender()

@@ -28,6 +28,7 @@ mid_level:
   k_em: 3.0               # K_EM (Table 2)
   k_xi: [0.1, 1.0, 10.0, 100.0]   # homotopy (Table 2) ...
   k_xi_final_infinite: true       # ... then K_xi = inf (no slack)
+  warm_homotopy: true             # only the last step when the shifted previous plan is clear and no role changed
   moving_semi_major_m: 600.0   # x_a (Table 2)
   moving_semi_minor_m: 225.0   # y_a (Table 2)
   static_margin_m: 150.0       # Sec. 6.1
@@ -35,6 +36,7 @@ mid_level:
   max_moving: 10
   slot_buckets: [2, 5, 10]
   max_static: 8
+  static_buckets: [2]          # NLP sizes with fewer static slots (an empty slot still costs work)
   min_course_change_deg: 30.0  # Rule 8: planned course changes none or >= this
   no_change_deg: 3.0
   reference: trajectory        # trajectory (Paper G eqs. 12-13) | path (eqs. 14-15)
@@ -45,7 +47,8 @@ mid_level:
     mu_init: 0.01
     nlp_scaling: none
     hessian: exact
-    max_iter: 300
+    max_iter: 300           # the last homotopy step and the Rule-8 re-solves
+    max_iter_step: 300      # each earlier homotopy step (measured: a cap of 40 makes the last step fail more)
     tol: 1.0e-6
     acceptable_tol: 1.0e-3
     timeout_s: 2.0

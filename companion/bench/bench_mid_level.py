@@ -50,10 +50,10 @@ def _sequence(cfg, envelope, n_moving: int, calls: int, seed: int):
     nominal = DesiredTrajectory.from_waypoints([(0.0, 0.0), (20000.0, 0.0)], 10.0)
     layer = MidLevelLayer(cfg, envelope)
     t0 = time.perf_counter()
-    layer.planner.nlp_for(n_moving)
+    layer.planner.nlp_for(n_moving, len(STATICS))
     build = time.perf_counter() - t0
     own = VesselState(0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 0.0)
-    secs, cpu, iters, status = [], [], [], []
+    secs, cpu, iters, status, steps = [], [], [], [], []
     for k in range(calls):
         t = k * cfg.period_s
         tracks = [m.track(i + 1, t) for i, m in enumerate(targets)]
@@ -63,18 +63,22 @@ def _sequence(cfg, envelope, n_moving: int, calls: int, seed: int):
         cpu.append(time.process_time() - p0)
         iters.append(sum(res.iterations))
         status.append(res.status)
+        steps.append((res.homotopy_steps, len(res.iterations) - res.homotopy_steps))
         n_, e_, vn, ve = res.trajectory.sample(t + cfg.period_s)
         psi = math.atan2(float(ve), float(vn))
         own = VesselState(t + cfg.period_s, float(n_), float(e_), float(math.hypot(vn, ve)), psi, psi, 0.0)
-    return np.array(secs), np.array(cpu), np.array(iters), status, build
+    return np.array(secs), np.array(cpu), np.array(iters), status, build, np.array(steps, dtype=float)
 
 
-def _row(label, secs, cpu, iters, status, build) -> dict:
+def _row(label, secs, cpu, iters, status, build, steps) -> dict:
     ms, cms = 1e3 * secs, 1e3 * cpu
+    solved = steps[:, 0] > 0
     return {**label, "median ms": float(np.median(ms)), "p99 ms": float(np.percentile(ms, 99)),
             "max ms": float(ms.max()), "mean ms": float(ms.mean()), "CPU median ms": float(np.median(cms)),
             "CPU p99 ms": float(np.percentile(cms, 99)), "IPOPT iterations / call (median)":
-            float(np.median(iters)), "ok": f"{status.count('ok')}/{len(status)}", "build s": build}
+            float(np.median(iters)), "homotopy steps / call (mean)": float(steps[solved, 0].mean()) if solved.any()
+            else 0.0, "Rule-8 re-solves / call (mean)": float(steps[solved, 1].mean()) if solved.any() else 0.0,
+            "ok": f"{status.count('ok')}/{len(status)}", "build s": build}
 
 
 def run(quick: bool) -> BenchResult:
@@ -87,22 +91,24 @@ def run(quick: bool) -> BenchResult:
     for n in (1, 3, 5, 10):
         out = _sequence(base, envelope, n, calls, seed=n)
         result.rows.append(_row({"moving": n, "static": 2, "options": "default"}, *out))
-    variants = {
-        "warm_start (multipliers, mu_init 1e-4)": {"warm_start": True, "mu_init": 1e-4},
-        "expand off (MX graph)": {"expand": False},
-        "linear solver spral": {"linear_solver": "spral"},
-        "nlp_scaling gradient-based": {"nlp_scaling": "gradient-based"},
-        "mu_init 0.1 (IPOPT default)": {"mu_init": 0.1},
+    variants = {  # name: (MidLevelConfig changes, SolverOptions changes)
+        "all 5 homotopy steps every call (warm_homotopy off, as Paper I)": ({"warm_homotopy": False}, {}),
+        "steps before the last capped at 40 iterations": ({}, {"max_iter_step": 40}),
+        "warm_start (multipliers, mu_init 1e-4)": ({}, {"warm_start": True, "mu_init": 1e-4}),
+        "linear solver spral": ({}, {"linear_solver": "spral"}),
+        "tol 1e-4 (IPOPT default 1e-8, ours 1e-6)": ({}, {"tol": 1e-4}),
     }
-    for name, opts in variants.items():
-        cfg = dataclasses.replace(base, solver=dataclasses.replace(base.solver, **opts))
+    for name, (top, opts) in variants.items():
+        cfg = dataclasses.replace(base, **top, solver=dataclasses.replace(base.solver, **opts))
         out = _sequence(cfg, envelope, 5, max(4, calls // 2), seed=5)
         result.rows.append(_row({"moving": 5, "static": 2, "options": name}, *out))
     result.notes.append(
         f"{calls} consecutive 60 s mid-level runs per default row ({max(4, calls // 2)} per option row), "
         "wall time of MidLevelLayer.step (interpreter + planner: all homotopy steps K_xi = 0.1, 1, 10, 100, inf "
         "and up to two Rule-8 re-solves). Slot buckets (2, 5, 10): 1 obstacle uses the 2-slot NLP. "
-        "Option rows change one option against the default (mumps, expand on, no warm-start multipliers, "
-        "mu_init 1e-2, no NLP scaling). CPU ms is the process CPU time of the call: on a shared, loaded "
+        "Option rows change one option against the default (warm homotopy, no iteration cap before the last "
+        "step, mumps, expand on, no warm-start multipliers, mu_init 1e-2, tol 1e-6, no NLP scaling). "
+        "Homotopy steps: 5, or 1 when no moving obstacle is constrained or the shifted previous plan is clear "
+        "and no label changed. CPU ms is the process CPU time of the call: on a shared, loaded "
         "machine it is the better figure of the work done (IPOPT runs single-threaded here).")
     return result

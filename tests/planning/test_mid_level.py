@@ -14,6 +14,7 @@ from companion.model.vessel_model import load_vessel_model
 from companion.planning.ellipse import EllipticObstacle, h_o
 from companion.planning.guidance import DesiredTrajectory
 from companion.planning.mid_level import MidLevelPlanner, load_mid_level_config, terms
+from companion.planning.mid_level.nlp import MOVING_PARAMS, STATIC_PARAMS, NlpInput
 from companion.planning.mid_level.planner import manoeuvres
 from companion.planning.mid_level.reference import path_reference, relative_reference, time_offset
 from companion.planning.mid_level.roles import roles_from_labels
@@ -125,6 +126,7 @@ def test_free_water_follows_the_nominal_and_huber_lift_is_exact(planner):
     p = res.plan
     assert abs(p.east_m[-1]) < 1.0  # back on the track
     assert _rule8(p)
+    assert res.homotopy_steps == 1  # no moving obstacle: the slack changes nothing, one step is the homotopy
     # the lifted Huber (eqs. 20-21) equals K_p sum H(rho) of eq. 19 at the solution
     rho = np.column_stack([p.north_m[1:], p.east_m[1:]]) - p.reference_ne
     assert p.costs["cost_position"] == pytest.approx(CFG.k_p * terms.huber(rho, CFG.sigma).sum(), rel=1e-4, abs=1e-6)
@@ -203,6 +205,30 @@ def test_second_call_is_warm_started_and_continues(planner):
     x, y = _obstacle_frame(second.plan, tr)
     assert y[int(np.argmin(np.hypot(x, y)))] < -200.0
     assert np.all(h_o(x, y, EllipticObstacle(0, 0, 600, 225)) <= 1e-6)
+    # warm homotopy: the shifted plan was clear and the label the same, so only the last step ran;
+    # a changed label runs the whole homotopy again
+    assert (first.homotopy_steps, second.homotopy_steps) == (5, 1)
+    third = pl.plan(dataclasses.replace(own2, time_s=61.0), [tr], {1: Situation.SF}, NOMINAL)
+    assert third.ok and third.homotopy_steps == 5
+
+
+def test_iteration_cap_returns_the_iterate(planner):
+    # a homotopy step capped at max_iter stops there and hands back its iterate (not a success)
+    pl = _fresh(planner)
+    nlp = pl.nlp_for(0)
+    eta0 = np.zeros(3)
+    p_ref = np.column_stack([100.0 * np.arange(1, CFG.n_steps + 1), np.full(CFG.n_steps, 300.0)])
+    mov = np.zeros((nlp.m_max, MOVING_PARAMS))
+    mov[:, 4] = 1.0
+    sta = np.zeros((nlp.d_max, STATIC_PARAMS))
+    sta[:, 2:5] = 1.0
+    inp = NlpInput(eta0, 10.0, 0.0, np.zeros(2), p_ref, mov, sta, 1.0)
+    x0 = pl._guess(nlp, 0.0, eta0, p_ref, (0.0, 0.0))
+    capped = nlp.solve(inp, math.inf, x0, max_iter=2)
+    assert capped.iterations == 2 and not capped.success and capped.status == "User_Requested_Stop"
+    assert np.all(np.isfinite(capped.x)) and not np.allclose(capped.x, x0)  # it moved towards the track
+    full = nlp.solve(inp, math.inf, x0)
+    assert full.success and full.iterations > 2
 
 
 # ---------------------------------------------------------------- failures are reported fallbacks

@@ -28,7 +28,9 @@ class SolverOptions:
     nlp_scaling: str = param("none", choices=("none", "gradient-based"),
                              doc="IPOPT nlp_scaling_method (measured: none is faster here)")
     hessian: str = param("exact", choices=("exact", "limited-memory"), doc="IPOPT hessian_approximation")
-    max_iter: int = param(300, min=1, doc="IPOPT iteration limit per homotopy step")
+    max_iter: int = param(300, min=1, doc="IPOPT iteration limit of the last homotopy step and the Rule-8 re-solves")
+    max_iter_step: int = param(300, min=1, doc="iteration cap of each homotopy step before the last: its iterate, "
+                               "converged or not, warm-starts the next step (measured: a cap of 40 makes the last step fail more)")
     tol: float = param(1e-6, min=1e-12, max=1.0, doc="IPOPT tol")
     acceptable_tol: float = param(1e-3, min=1e-12, max=1.0, doc="IPOPT acceptable_tol")
     timeout_s: float = param(2.0, min=1e-4, max=60.0,
@@ -71,6 +73,9 @@ class MidLevelConfig:
     k_xi: tuple[float, ...] = param((0.1, 1.0, 10.0, 100.0),
                                     doc="finite homotopy slack costs K_xi (Table 2)")
     k_xi_final_infinite: bool = param(True, doc="last homotopy step with K_xi = inf, i.e. no slack (Table 2)")
+    warm_homotopy: bool = param(True, doc="only the last homotopy step when the previous plan, shifted, is clear of "
+                                "every moving ellipse and no obstacle's role changed (our choice: Paper I runs all "
+                                "steps every time; the slack is there for a changed situation, Sec. 4.5)")
     # --- obstacles (eqs. 4, 30-32)
     moving_semi_major_m: float = param(600.0, min=1.0, doc="x_a, moving-obstacle ellipse (Table 2)")
     moving_semi_minor_m: float = param(225.0, min=1.0, doc="y_a, moving-obstacle ellipse (Table 2)")
@@ -79,7 +84,9 @@ class MidLevelConfig:
     max_moving: int = param(10, min=0, max=50, doc="moving-obstacle slots of the largest NLP")
     slot_buckets: tuple[int, ...] = param((2, 5, 10), doc="NLP sizes (moving slots), each built once on first "
                                           "use; a call uses the smallest that holds its obstacles")
-    max_static: int = param(8, min=0, max=50, doc="static-obstacle slots of the NLP (built once)")
+    max_static: int = param(8, min=0, max=50, doc="static-obstacle slots of the largest NLP")
+    static_buckets: tuple[int, ...] = param((2,), doc="smaller NLP sizes (static slots) like slot_buckets "
+                                            "(measured: 6 empty static slots cost ~17% CPU per iteration)")
     # --- Rule 8 (readily apparent course change)
     min_course_change_deg: float = param(30.0, min=0.0, max=180.0,
                                          doc="a planned course change is none or at least this (0 = off)")

@@ -38,6 +38,38 @@ MOVING_PARAMS = 9
 STATIC_PARAMS = 7
 
 
+class _IterationCap(ca.Callback):
+    """IPOPT's intermediate callback: stop after ``limit`` iterations (the iterate is returned as
+    'User_Requested_Stop'). IPOPT's own max_iter is fixed when the solver is built; this one can
+    change per solve, so one solver serves capped and uncapped homotopy steps."""
+
+    def __init__(self, nx: int, ng: int, np_: int):
+        ca.Callback.__init__(self)
+        self._sizes = {"x": nx, "lam_x": nx, "g": ng, "lam_g": ng, "lam_p": np_, "f": 1}
+        self.limit = math.inf
+        self.count = 0
+        self.construct("iteration_cap", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "stop"
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(self._sizes.get(ca.nlpsol_out(i), 0), 1)
+
+    def eval(self, arg):
+        self.count += 1
+        return [1 if self.count > self.limit else 0]
+
+
 @dataclass(frozen=True)
 class NlpInput:
     """Numbers of one solve. Arrays are full-size (slots); see :class:`MidLevelNlp`."""
@@ -67,11 +99,13 @@ class NlpSolution:
 class MidLevelNlp:
     """Built once from the config and V_s; :meth:`solve` takes an :class:`NlpInput`, a K_xi and a guess."""
 
-    def __init__(self, cfg: MidLevelConfig, envelope: SteadyStateEnvelope, moving_slots: int | None = None):
+    def __init__(self, cfg: MidLevelConfig, envelope: SteadyStateEnvelope, moving_slots: int | None = None,
+                 static_slots: int | None = None):
         self.cfg = cfg
         self.envelope = envelope
         n, h = cfg.n_steps, cfg.step_s
-        m_max, d_max = cfg.max_moving if moving_slots is None else moving_slots, cfg.max_static
+        m_max = cfg.max_moving if moving_slots is None else moving_slots
+        d_max = cfg.max_static if static_slots is None else static_slots
         self.n, self.m_max, self.d_max = n, m_max, d_max
         eta = ca.SX.sym("eta", 3, n + 1)
         xr = ca.SX.sym("xr", 2, n)
@@ -125,7 +159,11 @@ class MidLevelNlp:
             add(hu(xr[:, k])[0:2], -math.inf, 0.0)
         # static ellipses (eqs. 4, 30)
         eps = cfg.ellipse_epsilon
+        nrows = lambda: sum(gi.shape[0] for gi in g)  # noqa: E731
+        self._g_static = []  # first row of each static slot's N_p constraints
+        self._g_moving = []
         for j in range(d_max):
+            self._g_static.append(nrows())
             s = p_sta[:, j]
             for k in range(n):
                 hk = terms.h_ellipse(eta[0, k + 1], eta[1, k + 1], s[0], s[1], s[2], s[3], s[4], s[5], eps, xp=ca)
@@ -134,6 +172,7 @@ class MidLevelNlp:
         ia, ib = 1.0 / cfg.moving_semi_major_m, 1.0 / cfg.moving_semi_minor_m
         pot = 0
         for j in range(m_max):
+            self._g_moving.append(nrows())
             o = p_mov[:, j]
             for k in range(n):
                 t = (k + 1) * h
@@ -151,7 +190,7 @@ class MidLevelNlp:
             uu.append(sog)
             chi.append(c)
         dchi = ca.vertcat(*[chi[k + 1] - chi[k] for k in range(n)])
-        self._g_dchi_start = sum(gi.shape[0] for gi in g)
+        self._g_dchi_start = nrows()
         add(dchi, -math.inf, math.inf)  # Rule-8 bounds set per call
         g_all = ca.vertcat(*g)
         self.ng = g_all.shape[0]
@@ -178,6 +217,8 @@ class MidLevelNlp:
                 "ipopt.acceptable_tol": so.acceptable_tol, "ipopt.linear_solver": so.linear_solver,
                 "ipopt.max_wall_time": so.timeout_s, "ipopt.hessian_approximation": so.hessian,
                 "ipopt.mu_init": so.mu_init, "ipopt.nlp_scaling_method": so.nlp_scaling}
+        self._cap = _IterationCap(self.nx, self.ng, self.np_)
+        opts["iteration_callback"] = self._cap
         if so.warm_start:
             opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-6,
                          "ipopt.warm_start_mult_bound_push": 1e-6})
@@ -236,13 +277,26 @@ class MidLevelNlp:
                 "sog": np.asarray(uu).ravel(), "course": np.asarray(chi).ravel()}
 
     def solve(self, inp: NlpInput, k_xi: float, x0: np.ndarray, lam_x0=None, lam_g0=None,
-              dchi_bounds: tuple[np.ndarray, np.ndarray] | None = None) -> NlpSolution:
-        """One IPOPT solve; K_xi = inf fixes xi to 0 (no slack)."""
+              dchi_bounds: tuple[np.ndarray, np.ndarray] | None = None,
+              max_iter: int | None = None) -> NlpSolution:
+        """One IPOPT solve; K_xi = inf fixes xi to 0 (no slack). With ``max_iter`` IPOPT stops after
+        that many iterations and the iterate is returned with status 'User_Requested_Stop' (not a
+        success: for an intermediate homotopy step, whose iterate only warm-starts the next)."""
         lbx, ubx = self.lbx0.copy(), self.ubx0.copy()
         if math.isinf(k_xi):
             self.unpack_bounds(lbx, ubx)["xi_hi"][:] = 0.0
             k_xi = 0.0
         lbg, ubg = self.lbg0.copy(), self.ubg0.copy()
+        # an empty slot's rows are the constant 0 <= 0 (or -xi <= 0 with xi fixed): no upper bound, so
+        # IPOPT gets no degenerate always-active inequality with a zero Jacobian row; its xi is fixed to 0
+        xi_hi = self.unpack_bounds(lbx, ubx)["xi_hi"]
+        for j, row in enumerate(self._g_static):
+            if inp.static[j, 6] == 0:
+                ubg[row:row + self.n] = math.inf
+        for j, row in enumerate(self._g_moving):
+            if inp.moving[j, 6] == 0:
+                ubg[row:row + self.n] = math.inf
+                xi_hi[j, :] = 0.0
         if dchi_bounds is not None:
             s = self._g_dchi_start
             lbg[s:s + self.n], ubg[s:s + self.n] = dchi_bounds
@@ -250,6 +304,7 @@ class MidLevelNlp:
                 "lbg": lbg, "ubg": ubg}
         if lam_x0 is not None and lam_g0 is not None:
             args.update(lam_x0=lam_x0, lam_g0=lam_g0)
+        self._cap.count, self._cap.limit = 0, math.inf if max_iter is None else max_iter
         res = self.solver(**args)
         st = self.solver.stats()
         status = str(st.get("return_status", "unknown"))

@@ -9,7 +9,10 @@ the nominal trajectory when there is none), so the BC-MPC keeps the boat safe.
 
 Per call: relative trajectory tracking (t_b, Paper G eqs. 12-13, or eqs. 14-15); the NLP warm
 started from the previous solution shifted in time (or from the reference, Paper C eq. 20); the
-homotopy K_xi = [0.1, 1, 10, 100, inf], each step warm started from the last (Sec. 4.5); then
+homotopy K_xi = [0.1, 1, 10, 100, inf], each step warm started from the last (Sec. 4.5), the steps
+before the last capped at ``solver.max_iter_step`` iterations; only the last step when no moving
+obstacle is constrained (the slack then changes nothing) or, with ``warm_homotopy``, when the
+shifted previous plan is clear of every moving ellipse and no obstacle's label changed; then
 the Rule-8 check: a planned course change is none or at least ``min_course_change_deg``, and a
 change in between is pushed to that size (or to none, if nearer) by one more solve with bounds
 on the per-step course change.
@@ -87,6 +90,7 @@ class MidLevelResult:
     roles: Mapping[int, ObstacleRole] = field(default_factory=dict)
     rule8_adjusted: bool = False
     rule8_ok: bool = True
+    homotopy_steps: int = 0  # homotopy steps solved (5, or 1 when skipped; see MidLevelPlanner.homotopy)
 
     @property
     def ok(self) -> bool:
@@ -135,18 +139,26 @@ class MidLevelPlanner:
         self._nlps: dict[int, MidLevelNlp] = {}
         self.previous: MidLevelResult | None = None  # last result with a plan
         self._last_plan: MidLevelPlan | None = None
+        self._last_labels: dict | None = None  # labels of the slotted tracks of the last plan
 
     def reset(self) -> None:
         self.previous = None
         self._last_plan = None
+        self._last_labels = None
 
-    def nlp_for(self, n_obstacles: int) -> MidLevelNlp:
-        """The NLP with the smallest slot bucket holding ``n_obstacles`` (built once, on first use)."""
+    def nlp_for(self, n_obstacles: int, n_static: int | None = None) -> MidLevelNlp:
+        """The NLP with the smallest slot buckets holding ``n_obstacles`` moving and ``n_static``
+        static obstacles (default: all static slots); each size built once, on first use."""
         cfg = self.config
-        sizes = sorted({min(b, cfg.max_moving) for b in cfg.slot_buckets} | {cfg.max_moving})
-        size = next(b for b in sizes if b >= min(n_obstacles, cfg.max_moving))
+
+        def bucket(n, buckets, top):
+            sizes = sorted({min(b, top) for b in buckets} | {top})
+            return next(b for b in sizes if b >= min(n, top))
+
+        size = (bucket(n_obstacles, cfg.slot_buckets, cfg.max_moving),
+                bucket(cfg.max_static if n_static is None else n_static, cfg.static_buckets, cfg.max_static))
         if size not in self._nlps:
-            self._nlps[size] = MidLevelNlp(cfg, self.envelope, moving_slots=size)
+            self._nlps[size] = MidLevelNlp(cfg, self.envelope, moving_slots=size[0], static_slots=size[1])
         return self._nlps[size]
 
     # ------------------------------------------------------------------ helpers
@@ -220,13 +232,41 @@ class MidLevelPlanner:
             pts[inside, 1] = e.east_m + de[inside] * scale
         return pts
 
+    def _shifted_available(self, t0: float) -> bool:
+        plan, cfg = self._last_plan, self.config
+        return plan is not None and 0 <= t0 - plan.times_s[0] < cfg.horizon_s - cfg.step_s
+
+    def homotopy(self, nlp: MidLevelNlp, x0: np.ndarray, moving: np.ndarray, labels: dict,
+                 shifted: bool) -> tuple[float, ...]:
+        """The K_xi steps of this run (Sec. 4.5): all of them, or only the last one when no moving
+        obstacle is constrained (xi is then 0 for every K_xi > 0: the steps solve the same problem),
+        or, with ``warm_homotopy``, when the guess is the shifted previous plan, it is outside every
+        constrained moving ellipse at every step and the slotted tracks and their labels are those
+        of the previous plan (our choice: the slack is there to move a guess through an obstacle
+        after the situation changed, which did not happen)."""
+        cfg = self.config
+        steps = cfg.homotopy
+        constrained = moving[:, 6] > 0.5
+        if not constrained.any():
+            return steps[-1:]
+        if not (cfg.warm_homotopy and shifted and labels == self._last_labels):
+            return steps
+        eta = nlp.split(x0)["eta"]
+        t = cfg.step_s * np.arange(1, cfg.n_steps + 1)
+        for o in moving[constrained]:
+            h = terms.h_ellipse(eta[0, 1:], eta[1, 1:], o[0] + o[2] * t, o[1] + o[3] * t, 1 / cfg.moving_semi_major_m,
+                                1 / cfg.moving_semi_minor_m, o[4], o[5], cfg.ellipse_epsilon)
+            if np.any(h > 0):
+                return steps
+        return steps[-1:]
+
     def _guess(self, nlp: MidLevelNlp, t0: float, eta0: np.ndarray, p_ref: np.ndarray, current,
                static: Sequence[EllipticObstacle] = ()) -> np.ndarray:
         """The previous solution shifted to t0 (the tail held), or the reference (Paper C eq. 20)."""
         cfg = self.config
         n, h = cfg.n_steps, cfg.step_s
         plan = self._last_plan
-        if plan is not None and 0 <= t0 - plan.times_s[0] < cfg.horizon_s - h:
+        if self._shifted_available(t0):
             s = int(round((t0 - plan.times_s[0]) / h))
             parts = dict(plan.parts)
             parts["xi"] = np.zeros((nlp.m_max, n))
@@ -279,9 +319,10 @@ class MidLevelPlanner:
         eta0 = np.array([own.north_m, own.east_m, psi0])
         p_ref, t_b = self._reference(nominal, t0, own.north_m, own.east_m)
         mov, used, gain = self._slots(t0, own, tracks, roles)
-        nlp = self.nlp_for(len(used))
+        nlp = self.nlp_for(len(used), len(static))
         mov = mov[:nlp.m_max]
         sta, padded = self._static(static)
+        sta = sta[:nlp.d_max]
         # start inside an ellipse: the NLP has no feasible point (Paper I Sec. 6.1)
         for i, e in enumerate(padded):
             if h_o(own.north_m, own.east_m, e, epsilon=cfg.ellipse_epsilon) > 0:
@@ -295,17 +336,22 @@ class MidLevelPlanner:
                                       roles=roles, t_b_s=t_b)
         inp = NlpInput(eta0, float(own.sog_mps), chi0, np.asarray(current_ned_mps, dtype=float), p_ref, mov, sta,
                        gain)
+        shifted = self._shifted_available(t0)
         x = self._guess(nlp, t0, eta0, p_ref, current_ned_mps, padded)
+        labels_used = {tid: roles[tid].label for tid in used}
+        steps = self.homotopy(nlp, x, mov, labels_used, shifted)
         lam_x = lam_g = None
         iters, stats = [], []
         total = 0.0
         sol = None
-        for k_xi in cfg.homotopy:
-            sol = nlp.solve(inp, k_xi, x, lam_x, lam_g)
+        for i, k_xi in enumerate(steps):
+            last = i == len(steps) - 1
+            sol = nlp.solve(inp, k_xi, x, lam_x, lam_g, max_iter=None if last else cfg.solver.max_iter_step)
             iters.append(sol.iterations)
             stats.append(sol.status)
             total += sol.solve_s
-            x, lam_x, lam_g = sol.x, sol.lam_x, sol.lam_g
+            if np.all(np.isfinite(sol.x)):  # a diverged intermediate iterate does not replace the guess
+                x, lam_x, lam_g = sol.x, sol.lam_x, sol.lam_g
             if total > cfg.solver.timeout_s or sol.status == "Maximum_WallTime_Exceeded":
                 return self.fallback(t0, "timeout", f"over the {cfg.solver.timeout_s:.3f} s budget after "
                                       f"{len(iters)} homotopy steps ({total:.3f} s)", nominal, roles=roles,
@@ -345,8 +391,9 @@ class MidLevelPlanner:
                                   nominal, roles=roles, t_b_s=t_b, iterations=tuple(iters),
                                   step_status=tuple(stats), solve_s=total)
         self._last_plan = plan
+        self._last_labels = labels_used
         res = MidLevelResult(t0, OK, "", plan.trajectory(), plan, None, t_b, tuple(iters), tuple(stats), total,
-                             roles, adjusted, rule8_ok)
+                             roles, adjusted, rule8_ok, len(steps))
         self.previous = res
         return res
 

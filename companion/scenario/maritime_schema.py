@@ -352,10 +352,11 @@ def load_situation(path: str | Path, *, duration_s: float | None = None) -> Scen
 
 def generate_situations(out_dir: str | Path, encounters: list[list[str]], *, seed: int = 1,
                         lat_lon: tuple[float, float] = (63.44, 10.40), own_speed_kn: float = 19.4,
-                        vector_time_min: float = 10.0) -> list[Path]:
+                        vector_time_min: float = 10.0, settings: str | Path | None = None) -> list[Path]:
     """Generate one situation per entry of ``encounters`` (a list of encounter words per situation) with
-    DNV's trafficgen, write them to ``out_dir`` and add each target's ``encounterType``. Needs the
-    'campaign' extra; trafficgen draws from Python's ``random``, seeded here."""
+    DNV's trafficgen, write them to ``out_dir`` and add each target's ``encounterType``. ``settings``: a
+    trafficgen encounter-settings JSON (default: trafficgen's own). Needs the 'campaign' extra; trafficgen
+    draws from Python's ``random``, seeded here."""
     import importlib.resources
     import random
 
@@ -376,8 +377,9 @@ def generate_situations(out_dir: str | Path, encounters: list[list[str]], *, see
                                        "cog": 0.0, "heading": 0.0}},
                "encounters": [{"desiredEncounterType": w, "vectorTime": vector_time_min} for w in words]}
         inputs.append(SituationInput(**convert_keys_to_snake_case(raw)))
-    settings = Path(str(importlib.resources.files("trafficgen") / "settings" / "encounter_settings.json"))
-    situations = generate_traffic_situations(inputs, own, targets, settings)
+    if settings is None:
+        settings = Path(str(importlib.resources.files("trafficgen") / "settings" / "encounter_settings.json"))
+    situations = generate_traffic_situations(inputs, own, targets, Path(settings))
     tmp = out_dir / ".trafficgen"
     write_traffic_situations_to_json_file(situations, tmp)
     paths = []

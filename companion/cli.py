@@ -20,6 +20,8 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "identify": ("companion.identification.cli", "identify the 2DOF vessel model from step experiments"),
     "control-test": ("companion.control_test", "run the Paper B/E controller comparison on the SITL boat"),
     "scenario": ("companion.scenario.cli", "run encounter scenarios in lock-step"),
+    "campaign": ("companion.campaign.cli", "verification campaigns: sweeps x seeds x configurations on a process "
+                                           "pool or Dask, a resumable store, reports"),
     "bench": ("companion.bench.cli", "run the speed benchmarks and write reports"),
     "demo": ("companion.demo", "SITL + companion on the default scenario, with a report"),
     "check-config": ("companion.check_config", "validate the effective configuration and show where each value "

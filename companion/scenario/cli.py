@@ -30,6 +30,7 @@ def add_arguments(parser) -> None:
     r.add_argument("--layers", choices=LAYER_SETS, default=None,
                    help="which layers run above the short-term layer: short (none, the legs), mid, high, full")
     r.add_argument("--no-plot", action="store_true")
+    r.add_argument("--bcmpc-config", default=None, help="YAML with a bcmpc section instead of config/bcmpc.yaml")
     s = sub.add_parser("suite", help="run several scenarios; write a results table (results.md)")
     s.add_argument("files", nargs="+")
     s.add_argument("--out", default="out/scenario-suite")
@@ -52,7 +53,7 @@ def main(args) -> int:
     return {"run": _run, "suite": _suite, "campaign": _campaign}[args.scenario_cmd](args)
 
 
-def run_one(sc, out: Path, plot: bool = True, stem: str | None = None) -> dict:
+def run_one(sc, out: Path, plot: bool = True, stem: str | None = None, bcmpc_file: Path | None = None) -> dict:
     from companion.scenario.report import plot as plot_run
     from companion.scenario.report import write_metrics
     from companion.scenario.runner import run
@@ -61,7 +62,7 @@ def run_one(sc, out: Path, plot: bool = True, stem: str | None = None) -> dict:
     stem = stem or f"{sc.name}-{sc.layer}-{sc.layers}-{sc.sensors.mode}-s{sc.seed}"
     from companion.scenario.mid_level_report import encounter_metrics, plot_mid
 
-    log = run(sc, keep_candidates_every=12 if plot else 0)
+    log = run(sc, keep_candidates_every=12 if plot else 0, bcmpc_file=bcmpc_file)
     m = write_metrics(log, out / f"{stem}.json")
     m["encounter"] = encounter_metrics(log)
     (out / f"{stem}.json").write_text(json.dumps(m, indent=2) + "\n")
@@ -109,7 +110,8 @@ def _run(args) -> int:
         if not args.duration > 0:
             raise ConfigError(f"--duration must be > 0 s, got {args.duration}")
         sc = replace(sc, duration_s=args.duration)
-    m = run_one(sc, Path(args.out), plot=not args.no_plot)
+    m = run_one(sc, Path(args.out), plot=not args.no_plot,
+                bcmpc_file=Path(args.bcmpc_config) if args.bcmpc_config else None)
     print(_summary_line(m))
     return 0
 

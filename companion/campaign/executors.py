@@ -4,6 +4,7 @@ the store as they finish, whatever the order; an interrupted campaign keeps ever
 
 from __future__ import annotations
 
+import hashlib
 import multiprocessing
 import os
 import time
@@ -37,10 +38,13 @@ def _single_thread_env() -> None:
 
 
 def _pool(tasks: list[Task], workers: int, in_flight: int) -> Iterator[dict]:
-    """Process pool (spawned interpreters: the parent's sys.path, so the same code) with at most
-    ``in_flight`` tasks submitted, so an interrupt leaves little queued work behind."""
+    """Process pool with at most ``in_flight`` tasks submitted, so an interrupt leaves little queued work
+    behind. Workers fork from a fork server that imported the lock-step driver once (the parent's sys.path,
+    so the same code; no threads of the parent are forked)."""
     _single_thread_env()
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as ex:
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["companion.campaign.worker", "companion.scenario.runner", "companion.scenario.report"])
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
         todo = iter(tasks)
         running = set()
         try:
@@ -85,14 +89,19 @@ def _dask(tasks: list[Task], address: str, workers: int) -> Iterator[dict]:
             cluster.close()
 
 
+def _case_hash(t: Task) -> str:
+    return hashlib.sha256(t.scenario_text.encode()).hexdigest()
+
+
 def run_tasks(tasks: list[Task], store: Store, *, workers: int | None = None, dask: str | None = None,
               progress: bool = True, limit: int | None = None,
               on_result: Callable[[dict], None] | None = None) -> ExecutionSummary:
     """Run every task whose key is not in ``store`` yet (at most ``limit``), storing each result on arrival."""
     workers = workers or default_workers()
     done = store.done_keys()
-    # in key (hash) order: a campaign stopped part way has run an unbiased sample of its runs
-    pending = sorted((t for t in tasks if t.key not in done), key=lambda t: t.key)
+    # in the order of a hash of the case, then the configuration: a campaign stopped part way has run an
+    # unbiased sample of its cases, each under every configuration (paired comparisons)
+    pending = sorted((t for t in tasks if t.key not in done), key=lambda t: (_case_hash(t), t.config["name"], t.seed))
     skipped = len(tasks) - len(pending)
     if limit is not None:
         pending = pending[:limit]

@@ -53,7 +53,7 @@ class Encounters:
 
     own_speed_mps: float = param(5.0, min=0.5, max=20.0)
     range_m: float = param(2000.0, min=200.0, max=20000.0, doc="initial range (shortened to max_time_to_cpa_s)")
-    max_time_to_cpa_s: float = param(240.0, min=30.0, doc="slow encounters start closer")
+    max_time_to_cpa_s: float = param(240.0, min=5.0, doc="slow encounters start closer")
     after_cpa_s: float = param(60.0, min=0.0, doc="simulated time after the planned CPA")
     target_length_m: float = param(20.0, min=1.0)
     target_width_m: float = param(5.0, min=0.5)

@@ -221,7 +221,7 @@ def compute_table(rows: list[dict]) -> str:
 
 def polar_plot(rows: list[dict], path: Path) -> Path | None:
     """Outcomes over the initial relative bearing (angle, 0 ahead, clockwise = starboard) and the target's
-    relative course (radius, 0-360 deg) for the single-target runs, one row of panels per configuration:
+    relative course (radius, 0-360 deg from an inner ring) for the single-target runs, one row of panels per configuration:
     closest pass and COLREGs score; collisions as red crosses."""
     import matplotlib
 
@@ -237,7 +237,7 @@ def polar_plot(rows: list[dict], path: Path) -> Path | None:
                              squeeze=False)
     for row, (cfg, rs) in zip(axes, groups.items(), strict=True):
         th = np.radians([r["params"]["initial_bearing_deg"] for r in rs])
-        rad = np.array([r["params"]["relative_course_deg"] % 360.0 for r in rs])
+        rad = HOLE_DEG + np.array([r["params"]["relative_course_deg"] % 360.0 for r in rs])
         dmin = np.array([r["outcome"]["min_distance_m"] for r in rs])
         score = np.array([(r["outcome"].get("colregs_score") or {}).get("min_score", np.nan) for r in rs], float)
         hit = np.array([r["outcome"]["collision"] for r in rs])
@@ -249,8 +249,8 @@ def polar_plot(rows: list[dict], path: Path) -> Path | None:
             if hit.any():
                 ax.scatter(th[hit], rad[hit], marker="x", c="red", s=60, label="collision")
                 ax.legend(loc="lower right", fontsize=8)
-            ax.set_rlim(0, 360)
-            ax.set_rticks([90, 180, 270])
+            ax.set_rlim(0, HOLE_DEG + 360)
+            ax.set_rticks([HOLE_DEG + c for c in (0, 90, 180, 270)], labels=["0", "90", "180", "270"])
             ax.set_title(f"{cfg}: {title}\nangle = initial relative bearing, radius = relative course [deg]",
                          fontsize=9)
             fig.colorbar(sc, ax=ax, shrink=0.7)
@@ -258,6 +258,10 @@ def polar_plot(rows: list[dict], path: Path) -> Path | None:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+#: the polar plots' radius is HOLE_DEG + relative course, so a same-course target keeps its bearing visible
+HOLE_DEG = 60.0
 
 
 def closest_pass_plot(rows: list[dict], path: Path) -> Path | None:

@@ -134,3 +134,23 @@ def test_a_bad_campaign_file_names_the_key(tmp_path):
     bad.write_text("name: x\nconfigurations: [{name: a}]\ngenerators: [{kind: single, bearing: [0]}]\n")
     with pytest.raises(ConfigError, match="did you mean 'bearing_deg'"):
         load_campaign(bad)
+
+
+def test_a_folder_of_maritime_schema_files_becomes_scenario_files_with_their_targets(tmp_path):
+    import json
+
+    from companion.config import CONFIG_DIR
+    from companion.scenario.maritime_schema import ENCOUNTER_TO_COLREGS, encounter_types
+
+    src = CONFIG_DIR / "scenarios" / "maritime-schema"
+    camp = tmp_path / "c.yaml"
+    camp.write_text(yaml.safe_dump({"name": "f", "configurations": [{"name": "a"}],
+                                    "generators": [{"kind": "folder", "path": str(src), "glob": "*.json",
+                                                    "duration_s": 120}]}))
+    tasks, _ = plan(load_campaign(camp), tmp_path / "out")
+    assert len(tasks) == len(list(src.glob("*.json"))) == 5
+    for t in tasks:
+        data = json.loads((src / f"{t.case_id.removesuffix('-g0')}.json").read_text())
+        sc = yaml.safe_load(Path(t.scenario_file).read_text())
+        assert sc["duration_s"] == 120
+        assert [v["colregs"] for v in sc["traffic"]] == [ENCOUNTER_TO_COLREGS[w] for w in encounter_types(data)]

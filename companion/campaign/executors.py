@@ -7,6 +7,7 @@ from __future__ import annotations
 import hashlib
 import multiprocessing
 import os
+import signal
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -37,6 +38,11 @@ def _single_thread_env() -> None:
         os.environ.setdefault(var, "1")
 
 
+def _ignore_sigint() -> None:
+    """Workers leave Ctrl-C to the parent, which stops them (a worker would else report it as a result)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _pool(tasks: list[Task], workers: int, in_flight: int) -> Iterator[dict]:
     """Process pool with at most ``in_flight`` tasks submitted, so an interrupt leaves little queued work
     behind. Workers fork from a fork server that imported the lock-step driver once (the parent's sys.path,
@@ -44,7 +50,7 @@ def _pool(tasks: list[Task], workers: int, in_flight: int) -> Iterator[dict]:
     _single_thread_env()
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload(["companion.campaign.worker", "companion.scenario.runner", "companion.scenario.report"])
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint) as ex:
         todo = iter(tasks)
         running = set()
         try:
@@ -59,9 +65,11 @@ def _pool(tasks: list[Task], workers: int, in_flight: int) -> Iterator[dict]:
                 finished, running = wait(running, return_when=FIRST_COMPLETED)
                 for f in finished:
                     yield f.result()
-        except BaseException:
+        except BaseException:  # Ctrl-C, a closed generator: stop the runs in flight (they are not stored)
             for f in running:
                 f.cancel()
+            for proc in list(getattr(ex, "_processes", {}).values()):
+                proc.terminate()
             ex.shutdown(wait=False, cancel_futures=True)
             raise
 

@@ -47,6 +47,7 @@ and checked, an unknown key or a bad value is an error naming file and key::
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -192,8 +193,7 @@ def scenario_from_mapping(data: dict, source: str = "<scenario>") -> Scenario:
     sc = from_mapping(Scenario, data, source=source)
     chart = sc.chart
     if chart.ellipses:  # the BC-MPC grid and the reports see the ellipses as polygons
-        chart = ChartSpec(chart.polygons + tuple(_ellipse_polygon(*e) for e in chart.ellipses), chart.padding_m,
-                          chart.cell_m, chart.ellipses)
+        chart = dataclasses.replace(chart, polygons=chart.polygons + tuple(_ellipse_polygon(*e) for e in chart.ellipses))
     return Scenario(**{**{f: getattr(sc, f) for f in sc.__dataclass_fields__}, "chart": chart,
                        "traffic": vessels, "situations": tuple(situations), "source_path": source})
 

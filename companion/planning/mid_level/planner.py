@@ -33,12 +33,9 @@ from companion.planning.mid_level.config import MidLevelConfig
 from companion.planning.mid_level.nlp import MOVING_PARAMS, STATIC_PARAMS, MidLevelNlp, NlpInput
 from companion.planning.mid_level.reference import path_reference, relative_reference, time_offset
 from companion.planning.mid_level.roles import ObstacleRole, roles_from_labels
+from companion.planning.mid_level.rule8 import MANOEUVRE_STEP_RAD, rule8_bounds
 from companion.state import Track, VesselState
 
-#: Per-step course changes above this (rad) belong to a manoeuvre when grouping for Rule 8 (0.2 deg).
-MANOEUVRE_STEP_RAD = math.radians(0.2)
-#: A step held to "no change" by the Rule-8 re-solve may still change this much (rad).
-HOLD_STEP_RAD = math.radians(0.05)
 #: Re-solves allowed for Rule 8 per call.
 RULE8_SOLVES = 3
 
@@ -108,22 +105,6 @@ def manoeuvres(dchi: np.ndarray) -> list[float]:
     if sign != 0:
         out.append(run)
     return out
-
-
-def _manoeuvre_runs(dchi: np.ndarray) -> list[tuple[int, int, float]]:
-    """(first step, last step, net change) of each manoeuvre."""
-    runs, start, sign, net = [], None, 0, 0.0
-    for k, d in enumerate(np.asarray(dchi, dtype=float)):
-        s = 0 if abs(d) <= MANOEUVRE_STEP_RAD else int(np.sign(d))
-        if s != 0 and s == sign:
-            net += d
-            continue
-        if sign != 0:
-            runs.append((start, k - 1, net))
-        start, sign, net = (k, s, d) if s != 0 else (None, 0, 0.0)
-    if sign != 0:
-        runs.append((start, len(dchi) - 1, net))
-    return runs
 
 
 class MidLevelPlanner:
@@ -362,27 +343,7 @@ class MidLevelPlanner:
                             {k: v for k, v in ev.items() if k.startswith("cost")}, inp.p_ref.copy())
 
     def _rule8_bounds(self, plan: MidLevelPlan, round_up: bool = False):
-        """Bounds on the per-step course change that round each too-small manoeuvre up to the
-        minimum (on its largest step) or down to none (if it is under half the minimum; with
-        ``round_up``, after holding failed, those are left free: rounding a small wiggle up could
-        turn the wrong way); None when every manoeuvre is fine."""
+        """Bounds on the per-step course change that make every manoeuvre of ``plan`` none or readily
+        apparent (companion.planning.mid_level.rule8); None when every manoeuvre is fine."""
         cfg = self.config
-        lo_deg, none_deg = cfg.min_course_change_deg, cfg.no_change_deg
-        dchi = np.diff(plan.course_rad)
-        n = len(dchi)
-        lb, ub = np.full(n, -math.inf), np.full(n, math.inf)
-        bad = False
-        for a, b, net in _manoeuvre_runs(dchi):
-            mag = abs(math.degrees(net))
-            if mag < none_deg or mag >= lo_deg - 1e-6:
-                continue
-            bad = True
-            lb[a:b + 1] = -HOLD_STEP_RAD
-            ub[a:b + 1] = HOLD_STEP_RAD
-            if mag < 0.5 * lo_deg and round_up:  # holding it failed: leave it free rather than round it up
-                lb[a:b + 1], ub[a:b + 1] = -math.inf, math.inf
-                continue
-            if mag >= 0.5 * lo_deg:  # round up: the whole change in its largest step, at least the minimum
-                k = a + int(np.argmax(np.abs(dchi[a:b + 1])))
-                lb[k], ub[k] = (math.radians(lo_deg), math.inf) if net > 0 else (-math.inf, -math.radians(lo_deg))
-        return (lb, ub) if bad else None
+        return rule8_bounds(plan.course_rad, cfg.step_s, cfg.min_course_change_deg, cfg.no_change_deg, round_up)

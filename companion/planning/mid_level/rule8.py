@@ -1,0 +1,101 @@
+"""Rule 8 on a planned course profile: a course change is none or readily apparent (Paper C eqs. 16-17,
+Paper I eq. 22 give the soft version; this is the hard check behind it).
+
+COLREGs Rule 8(b): an alteration "shall be large enough to be readily apparent ... a succession of small
+alterations of course and/or speed should be avoided". A *manoeuvre* is a maximal run of same-sign
+per-step course changes above ``MANOEUVRE_STEP_RAD``. Its *apparent* part is the sum of its steps at or
+above ``apparent_rate_dps`` (a turn another vessel sees); the rest of the run is *creep* (a succession of
+small alterations). A manoeuvre passes when its net change is under ``none_deg``, or when its apparent part
+is at least ``min_deg`` and its creep is under ``none_deg``. Counting the creep towards the 30 deg (what
+the planner did before) let a 27 deg turn followed by 0.7 deg per step for 30 steps pass as a 48 deg
+manoeuvre, and the boat sailed the 27 deg.
+
+Pure: course values in, per-step bounds out; the planner re-solves the NLP with the bounds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Per-step course changes above this (rad) belong to a manoeuvre (0.2 deg).
+MANOEUVRE_STEP_RAD = math.radians(0.2)
+#: A step held to "no change" by the re-solve may still change this much (rad).
+HOLD_STEP_RAD = math.radians(0.05)
+#: Course rate at or above which a step is part of the apparent turn (deg/s; our choice: 1 deg per 10 s step).
+APPARENT_RATE_DPS = 0.1
+
+
+@dataclass(frozen=True)
+class Manoeuvre:
+    """Steps ``first``..``last`` (inclusive) of one same-sign run; net, apparent and creep change (rad)."""
+
+    first: int
+    last: int
+    net_rad: float
+    apparent_rad: float
+
+    @property
+    def creep_rad(self) -> float:
+        return self.net_rad - self.apparent_rad
+
+
+def manoeuvre_runs(dchi: np.ndarray, step_s: float, apparent_rate_dps: float = APPARENT_RATE_DPS) -> list[Manoeuvre]:
+    """Group per-step course changes ``dchi`` (rad) into manoeuvres."""
+    d = np.asarray(dchi, dtype=float)
+    big = math.radians(apparent_rate_dps) * step_s
+    out, start, sign = [], None, 0
+    for k in range(len(d) + 1):
+        s = 0 if k == len(d) or abs(d[k]) <= MANOEUVRE_STEP_RAD else int(np.sign(d[k]))
+        if s != 0 and s == sign:
+            continue
+        if sign != 0:
+            run = d[start:k]
+            out.append(Manoeuvre(start, k - 1, float(run.sum()), float(run[np.abs(run) >= big - 1e-12].sum())))
+        start, sign = (k, s) if s != 0 else (None, 0)
+    return out
+
+
+def passes(m: Manoeuvre, min_deg: float, none_deg: float) -> bool:
+    """None (net under ``none_deg``), or an apparent turn of at least ``min_deg`` with creep under ``none_deg``."""
+    if abs(math.degrees(m.net_rad)) < none_deg:
+        return True
+    return abs(math.degrees(m.apparent_rad)) >= min_deg - 1e-6 and abs(math.degrees(m.creep_rad)) < none_deg
+
+
+def rule8_bounds(course_rad: np.ndarray, step_s: float, min_deg: float, none_deg: float, round_up: bool = False,
+                 apparent_rate_dps: float = APPARENT_RATE_DPS):
+    """Per-step course-change bounds (lb, ub) that make every failing manoeuvre pass, or None when all pass.
+
+    A failing manoeuvre whose net change is at least half ``min_deg`` is rounded up: its whole change in its
+    largest step, at least ``min_deg``, every other step of it held. A smaller one is held to none; with
+    ``round_up`` (holding failed: the change was needed to keep clear) it is left free rather than rounded
+    up, which could turn the wrong way.
+    """
+    dchi = np.diff(np.asarray(course_rad, dtype=float))
+    n = len(dchi)
+    lb, ub = np.full(n, -math.inf), np.full(n, math.inf)
+    bad = False
+    lo = math.radians(min_deg)
+    for m in manoeuvre_runs(dchi, step_s, apparent_rate_dps):
+        if passes(m, min_deg, none_deg):
+            continue
+        bad = True
+        a, b = m.first, m.last
+        if abs(math.degrees(m.net_rad)) < 0.5 * min_deg:
+            if not round_up:
+                lb[a:b + 1], ub[a:b + 1] = -HOLD_STEP_RAD, HOLD_STEP_RAD
+            continue
+        lb[a:b + 1], ub[a:b + 1] = -HOLD_STEP_RAD, HOLD_STEP_RAD
+        k = a + int(np.argmax(np.abs(dchi[a:b + 1])))
+        lb[k], ub[k] = (lo, math.inf) if m.net_rad > 0 else (-math.inf, -lo)
+    return (lb, ub) if bad else None
+
+
+def apparent_changes_deg(course_rad: np.ndarray, step_s: float, apparent_rate_dps: float = APPARENT_RATE_DPS
+                         ) -> list[float]:
+    """The apparent part of each manoeuvre of a course profile, degrees (for reports)."""
+    runs = manoeuvre_runs(np.diff(np.asarray(course_rad, dtype=float)), step_s, apparent_rate_dps)
+    return [math.degrees(m.apparent_rad) for m in runs if abs(m.apparent_rad) > 0.0]

@@ -1,0 +1,56 @@
+"""Rule 8 on planned course profiles (companion.planning.mid_level.rule8): none or readily apparent."""
+
+import math
+
+import numpy as np
+import pytest
+
+from companion.planning.mid_level.rule8 import (
+    HOLD_STEP_RAD,
+    apparent_changes_deg,
+    manoeuvre_runs,
+    passes,
+    rule8_bounds,
+)
+
+H = 10.0  # s per step (Paper I Table 2)
+
+
+def profile(steps_deg):
+    return np.radians(np.concatenate([[5.0], 5.0 + np.cumsum(steps_deg)]))
+
+
+def test_a_turn_with_creep_is_not_a_large_turn():
+    # what the planner passed before (m02 at 240 s): a 26.7 deg step, then 0.7 deg per step for 29 steps,
+    # 47 deg net. The apparent turn is the 26.7 deg; the creep (20 deg) is a succession of small changes.
+    steps = [-0.5, -26.7] + [-0.7] * 29 + [0.0] * 5
+    (m,) = manoeuvre_runs(np.radians(steps), H)
+    assert math.degrees(m.net_rad) < -45
+    assert abs(math.degrees(m.apparent_rad) + 26.7) < 1e-9
+    assert not passes(m, 30.0, 3.0)
+    lb, ub = rule8_bounds(profile(steps), H, 30.0, 3.0)
+    # the turn goes into its largest step, at least 30 deg to port; every other step of it is held
+    assert ub[1] == -math.radians(30.0) and lb[1] == -math.inf
+    held = [k for k in range(len(steps)) if k != 1 and k <= 30]
+    assert np.all(lb[held] == -HOLD_STEP_RAD) and np.all(ub[held] == HOLD_STEP_RAD)
+    assert np.all(np.isinf(lb[31:])) and np.all(np.isinf(ub[31:]))
+
+
+def test_apparent_turns_and_none_pass():
+    # a 32 deg turn spread over four steps, then nothing; a 2 deg drift; both fine
+    assert rule8_bounds(profile([0, 8, 8, 8, 8] + [0] * 10), H, 30.0, 3.0) is None
+    assert rule8_bounds(profile([0.4] * 5 + [0] * 10), H, 30.0, 3.0) is None
+    # a bell-shaped 31 deg turn with a little creep at its ends (under the 3 deg "none") passes
+    assert rule8_bounds(profile([0.5, 1.5, 6, 10, 8, 4, 1.2, 0.6, 0, 0]), H, 30.0, 3.0) is None
+    assert apparent_changes_deg(profile([0, 8, 8, 8, 8, 0, -0.4, -0.4]), H) == pytest.approx([32.0])
+
+
+def test_small_changes_are_held_and_mid_ones_rounded_up():
+    # 10 deg: held to none; 20 deg (at least half the minimum): rounded up to 30 deg on its largest step
+    lb, ub = rule8_bounds(profile([0, 4, 6, 0, 0]), H, 30.0, 3.0)
+    np.testing.assert_allclose(ub[1:3], HOLD_STEP_RAD)
+    lb, ub = rule8_bounds(profile([0, 8, 12, 0, 0]), H, 30.0, 3.0)
+    assert lb[2] == math.radians(30.0) and ub[1] == HOLD_STEP_RAD
+    # after holding failed (round_up), a small change is left free, never rounded up the wrong way
+    lb, ub = rule8_bounds(profile([0, 4, 6, 0, 0]), H, 30.0, 3.0, round_up=True)
+    assert np.all(np.isinf(lb)) and np.all(np.isinf(ub))

@@ -87,8 +87,12 @@ def test_potentials_favour_the_colregs_side():
 def test_roles_per_label():
     r = roles_from_labels({1: Situation.HO, 2: Situation.GW, 3: Situation.SO, 4: Situation.EM, 5: Situation.SF,
                            6: Situation.OT})
-    assert [r[i].constrained for i in range(1, 7)] == [True, True, False, False, True, True]
+    # a stand-on vessel keeps its ellipse while the own ship gives way to another one (our addition)
+    assert [r[i].constrained for i in range(1, 7)] == [True, True, True, False, True, True]
     assert (r[1].potential, r[2].potential, r[3].amplify, r[4].amplify) == ("HO", "GW", "SO", "EM")
+    # Paper I: standing on alone, the stand-on vessel is no constraint (eq. 31), only the control gain
+    r = roles_from_labels({3: Situation.SO, 5: Situation.SF, 6: Situation.OT, 4: Situation.EM})
+    assert [r[i].constrained for i in (3, 4, 5, 6)] == [False, False, True, True]
 
 
 def test_manoeuvre_grouping():

@@ -1,7 +1,8 @@
 """What each COLREGs label asks of the mid-level NLP (Paper I eqs. 23, 27-28, 31).
 
 This is the one place that maps the interpreter's labels to the potential sets
-O_HO, O_GW, O_SO, O_EM and to "constrained by a moving ellipse" (every obstacle not in SO or EM).
+O_HO, O_GW, O_SO, O_EM and to "constrained by a moving ellipse" (every obstacle not in SO or EM; SO too
+while another obstacle is HO or GW).
 """
 
 from __future__ import annotations
@@ -26,11 +27,18 @@ class ObstacleRole:
 
 def roles_from_labels(labels: Mapping[int, Situation]) -> dict[int, ObstacleRole]:
     """Paper I: HO -> V_HO, GW -> V_GW, SO -> V_SO and no constraint, EM -> V_EM and no constraint
-    (left to the short-term layer), SF / OT -> constraint only."""
+    (left to the short-term layer), SF / OT -> constraint only.
+
+    Our addition (the paper is silent on it): while any obstacle is HO or GW the own ship manoeuvres
+    anyway, and a stand-on obstacle keeps its ellipse constraint (eq. 31) so that the give-way manoeuvre
+    and the return to the nominal trajectory do not cut close ahead of it (Rules 8(d), 17(c)). Paper I
+    leaves SO out of eq. 31 because standing on means not manoeuvring; with a give-way duty at the same
+    time the plan left the stand-on vessel 157 m away, 280 m ahead of it (our m02)."""
+    manoeuvring = any(label in (Situation.HO, Situation.GW) for label in labels.values())
     out = {}
     for tid, label in labels.items():
         out[tid] = ObstacleRole(
-            tid, label, constrained=label not in (Situation.SO, Situation.EM),
+            tid, label, constrained=label is not Situation.EM and (label is not Situation.SO or manoeuvring),
             potential={Situation.HO: "HO", Situation.GW: "GW"}.get(label),
             amplify={Situation.SO: "SO", Situation.EM: "EM"}.get(label))
     return out

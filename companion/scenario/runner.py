@@ -100,7 +100,7 @@ def _truth_tracks(truths, time_s: float) -> tuple[Track, ...]:
 
 #: Lock-step mid-level solve budget: a wall-clock budget is a real-time matter; in lock step the solve is
 #: synchronous at its release time, and a loaded machine must not change a run.
-LOCKSTEP_SOLVE_BUDGET_S = 60.0
+LOCKSTEP_SOLVE_BUDGET_S = 600.0
 
 #: The geodetic origin of lock-step runs (the SITL's default home): AIS positions go through WGS-84 and back.
 AIS_ORIGIN = GeoOrigin(HomeConfig().lat_deg, HomeConfig().lon_deg)

@@ -1,10 +1,14 @@
-# Paper C Sec. V: two static obstacles and one moving obstacle, the nominal trajectory from waypoints at
-# U_d = 10 m/s, eta_0 = [0, 0, 0], 550 s (N_s = 55 steps of 10 s). Paper C prints no obstacle coordinates: the
-# circles (as ellipses with equal axes) and the crossing vessel are ours. In Paper C the own ship passed in
-# front of the crossing vessel; with the COLREGs terms of Paper I it must pass astern (give way).
+# Paper C Sec. V (thesis lines 1758-1812, Table I line 1764): two static obstacles and one moving obstacle, the
+# nominal trajectory from waypoints at U_d = 10 m/s, eta_0 = [0, 0, 0], N_s = 55 steps of 10 s. The one
+# moving obstacle is met twice: at t ~ 80 s it crosses from our port side (we are the stand-on vessel; the
+# paper's MPC, without COLREGs terms, passed in front of it), and at t ~ 500 s, on our second leg, it crosses
+# again, now from starboard (the paper turned to port; with the Paper I COLREGs terms we give way and pass
+# astern). Paper C prints no coordinates: the route, the circles (ellipses with equal axes) and the vessel
+# (7.2 m/s, course 55.8 deg, a straight line) are ours, placed so those two encounters happen at those
+# times on the nominal route. The run is 620 s (not 550 s) so the second pass completes.
 name: paper-c-midlevel
-description: 'Paper C: two static circles on the route, one crossing vessel.'
-duration_s: 560
+description: 'Paper C: two static circles on the route; one vessel met twice (stand-on at 80 s, give-way at 500 s).'
+duration_s: 620
 layer: bcmpc
 layers: mid
 own_ship:
@@ -16,7 +20,7 @@ own_ship:
     waypoints:
     - [0, 0]
     - [2500, 0]
-    - [2500, 3000]
+    - [2500, 4500]
     speed_mps: 10.0
 chart:
   padding_m: 100
@@ -25,5 +29,5 @@ chart:
   - [1300, 150, 250, 250, 0]
   - [2700, 1600, 300, 300, 0]
 traffic:
-- {name: M, colregs: crossing-starboard, north_m: 550.1, east_m: 1143.8, course_deg: -10.0, speed_mps: 6, length_m: 15}
+- {name: M, colregs: crossing-port, north_m: 476.0, east_m: -476.0, course_deg: 55.8, speed_mps: 7.2, length_m: 15}
 sensors: {mode: truth}

@@ -8,7 +8,6 @@ import pytest
 from companion.planning.mid_level.rule8 import (
     HOLD_STEP_RAD,
     apparent_changes_deg,
-    course_continuity_rad,
     manoeuvre_runs,
     passes,
     rule8_bounds,
@@ -55,12 +54,3 @@ def test_small_changes_are_held_and_mid_ones_rounded_up():
     # after holding failed (round_up), a small change is left free, never rounded up the wrong way
     lb, ub = rule8_bounds(profile([0, 4, 6, 0, 0]), H, 30.0, 3.0, round_up=True)
     assert np.all(np.isinf(lb)) and np.all(np.isinf(ub))
-
-
-def test_a_new_plan_continues_the_planned_course_within_the_no_change_band():
-    # m02: planned 30 deg, the BC-MPC sailed 27.4 deg at the next plan: start the new plan on the 30 deg
-    shift = course_continuity_rad(math.radians(27.4), math.radians(30.0), 3.0)
-    assert math.degrees(shift) == pytest.approx(2.6)
-    # across the +-180 deg wrap, and not when the boat is really on another course (an evasive BC-MPC turn)
-    assert math.degrees(course_continuity_rad(math.radians(179.0), math.radians(-179.5), 3.0)) == pytest.approx(1.5)
-    assert course_continuity_rad(math.radians(20.0), math.radians(30.0), 3.0) == 0.0

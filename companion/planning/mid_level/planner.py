@@ -33,7 +33,7 @@ from companion.planning.mid_level.config import MidLevelConfig
 from companion.planning.mid_level.nlp import MOVING_PARAMS, STATIC_PARAMS, MidLevelNlp, NlpInput
 from companion.planning.mid_level.reference import path_reference, relative_reference, time_offset
 from companion.planning.mid_level.roles import ObstacleRole, roles_from_labels
-from companion.planning.mid_level.rule8 import MANOEUVRE_STEP_RAD, course_continuity_rad, rule8_bounds
+from companion.planning.mid_level.rule8 import MANOEUVRE_STEP_RAD, rule8_bounds
 from companion.state import Track, VesselState
 
 #: Re-solves allowed for Rule 8 per call.
@@ -257,11 +257,6 @@ class MidLevelPlanner:
             ref_psi = float(np.interp(t0, self._last_plan.times_s, self._last_plan.heading_rad))
             psi0 += 2 * math.pi * round((ref_psi - psi0) / (2 * math.pi))
         chi0 = psi0 + float(wrap_pi(own.cog_rad - heading))
-        if self._last_plan is not None and cfg.min_course_change_deg > 0 and \
-                self._last_plan.times_s[0] <= t0 <= self._last_plan.times_s[-1]:  # Rule 8: continue the plan
-            shift = course_continuity_rad(chi0, float(np.interp(t0, self._last_plan.times_s,
-                                                                self._last_plan.course_rad)), cfg.no_change_deg)
-            psi0, chi0 = psi0 + shift, chi0 + shift
         eta0 = np.array([own.north_m, own.east_m, psi0])
         p_ref, t_b = self._reference(nominal, t0, own.north_m, own.east_m)
         mov, used, gain = self._slots(t0, own, tracks, roles)

@@ -99,16 +99,3 @@ def apparent_changes_deg(course_rad: np.ndarray, step_s: float, apparent_rate_dp
     """The apparent part of each manoeuvre of a course profile, degrees (for reports)."""
     runs = manoeuvre_runs(np.diff(np.asarray(course_rad, dtype=float)), step_s, apparent_rate_dps)
     return [math.degrees(m.apparent_rad) for m in runs if abs(m.apparent_rad) > 0.0]
-
-
-def course_continuity_rad(measured_course_rad: float, planned_course_rad: float, none_deg: float) -> float:
-    """The shift that starts a new plan on the previous plan's course at the same instant when the boat is
-    within ``none_deg`` of it (our choice; the paper starts every plan at the measured pose).
-
-    The short-term layer tracks a planned course with a few degrees of error (the BC-MPC picks among
-    discrete courses: 32.6 or 27.5 deg for a planned 30 deg in m02). A plan that starts from the measured
-    course and holds it (any correction under 30 deg is penalised as a small alteration) freezes that
-    error: the sailed turn ends at 27.4 deg. Returns 0 when the difference is ``none_deg`` or more (the
-    boat really is on another course, e.g. the BC-MPC avoiding an emergency)."""
-    d = math.remainder(planned_course_rad - measured_course_rad, 2 * math.pi)
-    return d if abs(d) < math.radians(none_deg) else 0.0

@@ -41,7 +41,10 @@ def poly_regressor(u, r):
         return ca.vertcat(*[u**i * r**j for i, j in POLY_EXPONENTS])
     u = np.asarray(u, dtype=float)
     r = np.asarray(r, dtype=float)
-    return np.stack([u**i * r**j for i, j in POLY_EXPONENTS], axis=-1)
+    # each power once (the same numpy operation on the same array as u**i, r**j in the product)
+    up = [u**i for i in range(5)]
+    rp = [r**j for j in range(5)]
+    return np.stack([up[i] * rp[j] for i, j in POLY_EXPONENTS], axis=-1)
 
 
 def inertia_regressor(u, r, a: float, b: float):

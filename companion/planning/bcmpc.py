@@ -305,7 +305,6 @@ class BranchingCourseMpc:
             segs.append({key: v.reshape(k, m + 1)[:, 1:] for key, v in
                          (("u_d", u_d), ("chi_d", chi_d), ("u_bar", u_bar), ("chi_bar", chi_bar),
                           ("north", north), ("east", east))})
-            segs[-1]["fanout"] = nu * nr
             # leaf nodes for the next level: end of each sub-trajectory, zero yaw rate
             n_ud0 = u_end.reshape(k)
             n_chid0 = wrap_pi(chi_d[..., -1].reshape(k))
@@ -316,20 +315,23 @@ class BranchingCourseMpc:
             node_yaw = np.zeros(k)
             t_start += step
         k_leaf = n_valid.shape[0]
-        # assemble leaves: the segment of level l for leaf j is j // (product of later fan-outs)
-        fan = [s["fanout"] for s in segs]
-        arrays = {}
-        for key in ("u_d", "chi_d", "u_bar", "chi_bar", "north", "east"):
-            parts = []
-            for lv, s in enumerate(segs):
-                div = int(np.prod(fan[lv + 1:])) if lv + 1 < len(fan) else 1
-                parts.append(s[key][np.arange(k_leaf) // div])
-            arrays[key] = np.concatenate(parts, axis=1)
+        # assemble leaves: the segment of level l for leaf j is j // (product of later fan-outs);
+        # written in place (a copy of the values, no arithmetic)
+        n_cols = 1 + sum(s["u_d"].shape[1] for s in segs)
         first = {"u_d": u_d0, "chi_d": chi_d0, "u_bar": own.sog_mps, "chi_bar": own.cog_rad,
                  "north": own.north_m, "east": own.east_m}
+        arrays = {}
         for key, v0 in first.items():
-            arrays[key] = np.concatenate([np.full((k_leaf, 1), v0), arrays[key]], axis=1)
-        times = t0 + np.arange(arrays["u_d"].shape[1]) * dt
+            out = np.empty((k_leaf, n_cols))
+            out[:, 0] = v0
+            col = 1
+            for lv, s in enumerate(segs):
+                seg = s[key]
+                div = k_leaf // seg.shape[0]  # the product of the later fan-outs
+                out.reshape(seg.shape[0], div, n_cols)[:, :, col:col + seg.shape[1]] = seg[:, None, :]
+                col += seg.shape[1]
+            arrays[key] = out
+        times = t0 + np.arange(n_cols) * dt
         return _Tree(times, arrays["u_d"], arrays["chi_d"], arrays["u_bar"], arrays["chi_bar"], arrays["north"],
                      arrays["east"], n_valid, params, np.asarray(starts))
 

@@ -118,8 +118,9 @@ def acceleration_limits(model: VesselModel, speed_mps, yaw_rate_rps, tau0, ramp_
     tau0 = np.clip(np.asarray(tau0, dtype=float), TAU_MIN, TAU_MAX)
     tau_hi = np.clip(tau0 + ramp_s * rate, TAU_MIN, TAU_MAX)
     tau_lo = np.clip(tau0 - ramp_s * rate, TAU_MIN, TAU_MAX)
-    hi = model.acceleration(x0, tau_hi)
-    lo = model.acceleration(x0, tau_lo)
+    sigma, inertia = model.damping(x0), model.inertia(x0)  # model.acceleration's terms, evaluated once
+    hi = (tau_hi - sigma) / inertia
+    lo = (tau_lo - sigma) / inertia
     return AccelerationLimits(np.minimum(lo[..., 0], hi[..., 0]), np.maximum(lo[..., 0], hi[..., 0]),
                               np.minimum(lo[..., 1], hi[..., 1]), np.maximum(lo[..., 1], hi[..., 1]))
 

@@ -194,6 +194,9 @@ class _Tree:
     valid: np.ndarray  # (K,)
     params: np.ndarray  # (K, B, 4): U0, udot, chi0, rdot per level
     level_start: np.ndarray  # (B,)
+    #: (M,) for each time sample, the size of the blocks of consecutive trajectories that share it (the
+    #: tree's common prefixes: the values are copies); None: every trajectory its own
+    shared_rows: np.ndarray | None = None
 
 
 class BranchingCourseMpc:
@@ -321,25 +324,29 @@ class BranchingCourseMpc:
         first = {"u_d": u_d0, "chi_d": chi_d0, "u_bar": own.sog_mps, "chi_bar": own.cog_rad,
                  "north": own.north_m, "east": own.east_m}
         arrays = {}
+        shared = np.empty(n_cols, dtype=np.int64)
+        shared[0] = k_leaf
         for key, v0 in first.items():
             out = np.empty((k_leaf, n_cols))
             out[:, 0] = v0
             col = 1
-            for lv, s in enumerate(segs):
+            for s in segs:
                 seg = s[key]
                 div = k_leaf // seg.shape[0]  # the product of the later fan-outs
                 out.reshape(seg.shape[0], div, n_cols)[:, :, col:col + seg.shape[1]] = seg[:, None, :]
+                shared[col:col + seg.shape[1]] = div
                 col += seg.shape[1]
             arrays[key] = out
         times = t0 + np.arange(n_cols) * dt
         return _Tree(times, arrays["u_d"], arrays["chi_d"], arrays["u_bar"], arrays["chi_bar"], arrays["north"],
-                     arrays["east"], n_valid, params, np.asarray(starts))
+                     arrays["east"], n_valid, params, np.asarray(starts), shared)
 
     # -- objective ----------------------------------------------------------
     def objective(self, tree: _Tree, tracks: list[Track] | tuple[Track, ...], traj: DesiredTrajectory,
-                  previous: MotionPlan | None):
+                  previous: MotionPlan | None, previous_arrays: tuple | None = None):
         """Paper H eq. (4) for every leaf; returns (cost (K,), terms dict of (K,) arrays,
-        enters_collision (K,), tran_u (K,), tran_chi (K,))."""
+        enters_collision (K,), tran_u (K,), tran_chi (K,)). ``previous_arrays``: ``previous.arrays``
+        at the first level's times, if already evaluated."""
         c = self.config
         dt = c.sample_time_s
         w = np.full(tree.times.shape, dt)
@@ -364,7 +371,7 @@ class BranchingCourseMpc:
             m1 = round(c.step_times_s[0] / dt) + 1
             w1 = np.full(m1, dt)
             w1[0] = w1[-1] = dt / 2
-            pu, _, pchi, _, _ = previous.arrays(tree.times[:m1])
+            pu, _, pchi, _, _ = previous_arrays or previous.arrays(tree.times[:m1])
             e_u = np.abs(tree.u_d[:, :m1] - pu) @ w1  # eqs. 6-8
             e_chi = np.abs(wrap_pi(tree.chi_d[:, :m1] - pchi)) @ w1
             if tree.valid.any():
@@ -404,9 +411,20 @@ class BranchingCourseMpc:
         dn = tree.north[:, mi] - obs_n[oi, mi]  # (K, P)
         de = tree.east[:, mi] - obs_e[oi, mi]
         ki, pi = np.nonzero(dn * dn + de * de < radius**2)
-        chi_o = np.arctan2(ove, ovn)[oi[pi]]
-        x, y = body_frame(dn[ki, pi], de[ki, pi], chi_o)
+        # the penalty is elementwise: evaluate it once per shared tree prefix (the first trajectory of each
+        # block that shares the sample) and copy it to the others; the sums below keep their order
+        block = np.ones(mi.shape, dtype=np.int64) if tree.shared_rows is None else tree.shared_rows[mi]
+        blk = block[pi]
+        first = ki % blk == 0
+        rk, rp = ki[first], pi[first]
+        chi_o = np.arctan2(ove, ovn)[oi[rp]]
+        x, y = body_frame(dn[rk, rp], de[rk, rp], chi_o)
         pen, inside = colregs_penalty(x, y, c.domain)
+        if rk.size != ki.size:
+            slot = np.empty(dn.shape, dtype=np.int64)
+            slot[rk, rp] = np.arange(rk.size)
+            at = slot[ki - ki % blk, pi]
+            pen, inside = pen[at], inside[at]
         avoid = np.bincount(ki, weights=pen * w[mi[pi]], minlength=k)
         collide = np.bincount(ki, weights=inside, minlength=k) > 0
         return avoid, collide
@@ -418,19 +436,24 @@ class BranchingCourseMpc:
             raise ValueError("own-ship state has non-finite values; no plan from bad data")
         tracks = checked_tracks(tracks)
         prev = self.previous
+        c = self.config
+        prev_arrays = None
         if prev is not None:
-            u_d0, _, chi_d0, _, _ = (float(v[0]) for v in prev.arrays([time_s]))
+            # the previous plan at the first level's sample times (the tree's times, the same expression):
+            # its value at time_s starts the new plan, the rest is the transitional cost's reference
+            prev_arrays = prev.arrays(time_s + np.arange(round(c.step_times_s[0] / c.sample_time_s) + 1)
+                                      * c.sample_time_s)
+            u_d0, chi_d0 = float(prev_arrays[0][0]), float(prev_arrays[2][0])
         else:
             u_d0, chi_d0 = own.sog_mps, own.cog_rad
         tree = self.build_tree(own, traj, time_s, u_d0, chi_d0)
-        cost, terms, collide, tran_u, tran_chi = self.objective(tree, tracks, traj, prev)
+        cost, terms, collide, tran_u, tran_chi = self.objective(tree, tracks, traj, prev, prev_arrays)
         valid = tree.valid
         if not valid.any():  # cannot happen with the zero sample, but never return nothing
             valid = np.ones_like(valid)
         masked = np.where(valid, cost, np.inf)
         chosen = int(np.argmin(masked))
         p = tree.params[chosen]
-        c = self.config
         plan = MotionPlan(tuple(float(s) for s in tree.level_start), tuple(p[:, 0]), tuple(p[:, 1]),
                           tuple(float(wrap_pi(v)) for v in p[:, 2]), tuple(p[:, 3]), c.speed_maneuver_s,
                           c.course_maneuver_s, c.ramp_time_s)

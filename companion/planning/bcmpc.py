@@ -198,6 +198,24 @@ class _Tree:
     #: tree's common prefixes: the values are copies); None: every trajectory its own
     shared_rows: np.ndarray | None = None
 
+    def per_prefix(self, fn, rows: tuple, cols: tuple = (), n_cols: int | None = None) -> np.ndarray:
+        """``fn(*rows, *cols)`` for (K, M) arrays ``rows`` and (M,) arrays ``cols`` of an elementwise
+        ``fn``, evaluated once per shared prefix (the first trajectory of each block of
+        :attr:`shared_rows`) and copied to the rest of the block: the same values as ``fn`` on the
+        whole arrays, with less work. Only the first ``n_cols`` columns if given."""
+        k = self.valid.shape[0]
+        m = rows[0].shape[1] if n_cols is None else n_cols
+        shared = np.ones(m, dtype=np.int64) if self.shared_rows is None else self.shared_rows[:m]
+        cuts = [0, *(np.flatnonzero(np.diff(shared)) + 1).tolist(), m]
+        out = None
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            div = int(shared[a])
+            v = fn(*(r[::div, a:b] for r in rows), *(cl[a:b] for cl in cols))
+            if out is None:
+                out = np.empty((k, m), dtype=v.dtype)
+            out.reshape(k // div, div, m)[:, :, a:b] = v[:, None, :]
+        return out
+
 
 class BranchingCourseMpc:
     """The BC-MPC short-term layer; keeps the previous plan for continuity and the
@@ -353,8 +371,9 @@ class BranchingCourseMpc:
         w[0] = w[-1] = dt / 2  # trapezoidal weights of the integrals
         pn, pe, _, _ = traj.sample(tree.times)
         chi_traj = traj.course(tree.times)
-        align = ((c.w_position * np.hypot(tree.north - pn, tree.east - pe)
-                  + c.w_course * np.abs(wrap_pi(tree.chi_bar - chi_traj))) @ w)  # eq. 28
+        align = tree.per_prefix(lambda n, e, chi, n_d, e_d, chi_t: c.w_position * np.hypot(n - n_d, e - e_d)
+                                + c.w_course * np.abs(wrap_pi(chi - chi_t)),
+                                (tree.north, tree.east, tree.chi_bar), (pn, pe, chi_traj)) @ w  # eq. 28
         k = tree.valid.shape[0]
         avoid_m = np.zeros(k)
         collide = np.zeros(k, dtype=bool)
@@ -362,7 +381,7 @@ class BranchingCourseMpc:
             avoid_m, collide = self._moving_obstacle_cost(tree, tracks, w)
         avoid_s = np.zeros(k)
         if self.grid is not None:
-            occ = self.grid.lookup(tree.north, tree.east)
+            occ = tree.per_prefix(self.grid.lookup, (tree.north, tree.east))
             avoid_s = occ @ w  # Paper H eq. 5
             collide |= (occ >= 100.0).any(axis=1)
         tran_u = np.zeros(k, dtype=bool)
@@ -372,8 +391,8 @@ class BranchingCourseMpc:
             w1 = np.full(m1, dt)
             w1[0] = w1[-1] = dt / 2
             pu, _, pchi, _, _ = previous_arrays or previous.arrays(tree.times[:m1])
-            e_u = np.abs(tree.u_d[:, :m1] - pu) @ w1  # eqs. 6-8
-            e_chi = np.abs(wrap_pi(tree.chi_d[:, :m1] - pchi)) @ w1
+            e_u = tree.per_prefix(lambda u, p_u: np.abs(u - p_u), (tree.u_d,), (pu,), m1) @ w1  # eqs. 6-8
+            e_chi = tree.per_prefix(lambda chi, p_chi: np.abs(wrap_pi(chi - p_chi)), (tree.chi_d,), (pchi,), m1) @ w1
             if tree.valid.any():
                 eu_min = e_u[tree.valid].min()
                 echi_min = e_chi[tree.valid].min()

@@ -31,8 +31,10 @@ def initial_errors(speed_mps: float, course_rad: float, u_d0: float, chi_d0: flo
 def integrate_positions(north0, east0, speed, course, dt_s: float):
     """Eq. (19) on a uniform grid: positions (..., M) from speed/course (..., M) sampled at
     t = 0, dt, ..., starting at (north0, east0) (broadcast to (...,))."""
-    vn = speed * np.cos(course)
-    ve = speed * np.sin(course)
-    dn = np.concatenate([np.zeros(vn.shape[:-1] + (1,)), np.cumsum(0.5 * (vn[..., 1:] + vn[..., :-1]), -1)], -1)
-    de = np.concatenate([np.zeros(ve.shape[:-1] + (1,)), np.cumsum(0.5 * (ve[..., 1:] + ve[..., :-1]), -1)], -1)
-    return np.asarray(north0)[..., None] + dt_s * dn, np.asarray(east0)[..., None] + dt_s * de
+    out = []
+    for v in (speed * np.cos(course), speed * np.sin(course)):
+        d = np.empty(v.shape)
+        d[..., 0] = 0.0
+        np.cumsum(0.5 * (v[..., 1:] + v[..., :-1]), -1, out=d[..., 1:])  # in place: the same running sums
+        out.append(d)
+    return np.asarray(north0)[..., None] + dt_s * out[0], np.asarray(east0)[..., None] + dt_s * out[1]

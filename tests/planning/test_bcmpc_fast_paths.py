@@ -90,3 +90,18 @@ def test_bcmpc_fast_paths_give_the_reference_plans_bit_for_bit(monkeypatch):
     assert max(r.cost_terms["avoid_moving"] for r in fast) > 0
     assert max(GRID.lookup(r.north_m, r.east_m).max() for r in fast) > 0  # candidates in the island's padding
     assert len({r.plan for r in fast}) > 1
+
+
+def test_in_place_position_integration_is_the_concatenated_form_bit_for_bit():
+    from companion.planning.prediction import integrate_positions
+
+    rng = np.random.default_rng(15)
+    speed, course = rng.uniform(0, 8, (4, 3, 2, 31)), rng.uniform(-np.pi, np.pi, (4, 3, 2, 31))
+    north0, east0 = rng.uniform(-1e3, 1e3, (4, 3, 2)), rng.uniform(-1e3, 1e3, (4, 3, 2))
+    vn, ve = speed * np.cos(course), speed * np.sin(course)
+    dn = np.concatenate([np.zeros(vn.shape[:-1] + (1,)), np.cumsum(0.5 * (vn[..., 1:] + vn[..., :-1]), -1)], -1)
+    de = np.concatenate([np.zeros(ve.shape[:-1] + (1,)), np.cumsum(0.5 * (ve[..., 1:] + ve[..., :-1]), -1)], -1)
+    north, east = integrate_positions(north0, east0, speed, course, 0.5)
+    assert north.tobytes() == (north0[..., None] + 0.5 * dn).tobytes()
+    assert east.tobytes() == (east0[..., None] + 0.5 * de).tobytes()
+    assert np.ptp(north) > 10  # the boats moved

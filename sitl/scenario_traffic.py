@@ -38,6 +38,13 @@ class TruthLog:
     traffic: np.ndarray
 
 
+def _shifted(turn, start_s: float):
+    """A time-triggered dangerous turn on the simulated clock (scenario time 0 = ``start_s``)."""
+    if turn is None or turn.time_s is None:
+        return turn
+    return dataclasses.replace(turn, time_s=turn.time_s + start_s)
+
+
 def _endpoint(text: str | None) -> tuple[str, int] | None:
     if not text:
         return None
@@ -83,10 +90,11 @@ class ScenarioTraffic:
 
     def begin(self, start_s: float) -> None:
         """Scenario time 0 = simulated ``start_s``: the vessels appear at their initial positions then, and
-        their manoeuvre / AIS switch-off times count from it (thread-safe: the next loop picks it up)."""
+        their manoeuvre / AIS switch-off / dangerous-turn times count from it (thread-safe: the next loop picks it up)."""
         specs = tuple(dataclasses.replace(
             v, manoeuvres=tuple(dataclasses.replace(m, time_s=m.time_s + start_s) for m in v.manoeuvres),
-            ais_off_after_s=None if v.ais_off_after_s is None else v.ais_off_after_s + start_s)
+            ais_off_after_s=None if v.ais_off_after_s is None else v.ais_off_after_s + start_s,
+            dangerous_turn=_shifted(v.dangerous_turn, start_s))
             for v in self.scenario.traffic)
         traffic = Traffic(specs, time_s=start_s, step_s=0.1)
         with self._lock:
@@ -98,7 +106,7 @@ class ScenarioTraffic:
             traffic, start_s = self.traffic, self.start_s
         if traffic is None or time_s < start_s:
             return []
-        truths = traffic.advance_to(time_s)
+        truths = traffic.advance_to(time_s, own=(truth.north_m, truth.east_m, truth.cog_rad, truth.sog_mps))
         if time_s >= self._next_record - 1e-9:
             with self._lock:
                 self._times.append(time_s)

@@ -234,8 +234,8 @@ def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None =
     for k in range(n_steps + 1):
         t = k * dt
         clock_s = t
-        truths = traffic.advance_to(t)
         truth = boat.truth
+        truths = traffic.advance_to(t, own=(truth.north_m, truth.east_m, truth.cog_rad, truth.sog_mps))
         own_log[k] = (truth.north_m, truth.east_m, truth.cog_rad, truth.sog_mps)
         for i, v in enumerate(truths):
             tr_log[i, k] = (v.north_m, v.east_m, v.course_rad, v.speed_mps)

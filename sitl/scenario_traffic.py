@@ -157,10 +157,13 @@ class ScenarioTraffic:
 
 def simulator_for_scenario(config: SitlConfig, scenario, *, open_links: bool = True, **traffic_kw
                            ) -> tuple[Simulator, ScenarioTraffic]:
-    """A Simulator with the scenario's own-ship start (home = the SITL config's home, the boat at the
-    scenario's north/east/course/speed from it, sea state and current from the scenario) and its traffic."""
+    """A Simulator with the scenario's own-ship start (home = the scenario's origin_deg, else the SITL config's
+    home; the boat at the scenario's north/east/course/speed from it, sea state and current from the scenario)
+    and its traffic."""
     o = scenario.own_ship
     home = dataclasses.replace(config.home, heading_deg=o.course_deg)
+    if scenario.origin_deg is not None:  # a GeoJSON chart's scenario is placed by its origin: NED positions match
+        home = dataclasses.replace(home, lat_deg=scenario.origin_deg[0], lon_deg=scenario.origin_deg[1])
     config = dataclasses.replace(config, home=home, seed=scenario.seed)
     base = load_boat_config(config.boat_config_file or None)
     env = dataclasses.replace(base.environment, sea_state=scenario.sea_state,

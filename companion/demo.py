@@ -29,17 +29,26 @@ import yaml
 from companion.config import CONFIG_DIR, ConfigError, read_yaml
 from sitl.mavlink_endpoints import free_local_port
 
-DEFAULT_SCENARIO = CONFIG_DIR / "scenarios" / "demo.yaml"
-ENGAGE_TIMEOUT_WALL_S = 60.0
+DEFAULT_SCENARIO = CONFIG_DIR / "scenarios" / "demo-harbour.yaml"
+#: Wall-clock limit for the companion to start, plan the mission and engage: the full stack imports casadi and
+#: plans the mission (high level) first; on a loaded 2-core machine that took over a minute.
+ENGAGE_TIMEOUT_WALL_S = 240.0
+#: The encounters are scored from when the own ship is under way: at this fraction of the mission speed, or at
+#: the latest this long (SITL time) after engaging (the boat slows while the companion starts up).
+UNDERWAY_FRACTION = 0.9
+UNDERWAY_MAX_S = 120.0
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("--out", default="out/demo", help="report folder (default: %(default)s)")
     parser.add_argument("--scenario", default=str(DEFAULT_SCENARIO), help="scenario YAML (default: %(default)s)")
-    parser.add_argument("--speedup", type=float, default=5.0,
+    parser.add_argument("--speedup", type=float, default=2.0,
                         help="SITL speed-up; the companion follows the autopilot's clock (default: %(default)s)")
     parser.add_argument("--pipeline", choices=("bcmpc", "dw"), default="bcmpc", help="short-term layer")
     parser.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
+    parser.add_argument("--mid-level-budget", type=float, default=10.0, metavar="S",
+                        help="the mid level's wall-clock budget per solve; its period is 60 s of SITL time, 60/K s "
+                             "wall at speed-up K (default: %(default)s; config/mid_level.yaml has 2 s)")
     parser.add_argument("--free-ports", action="store_true",
                         help="use free TCP ports instead of the SITL's 5760 (GCS) / 5762 (companion)")
 
@@ -72,14 +81,17 @@ class GroundStation:
             out.append(m)
         return out
 
-    def wait(self, sim_clock, cond, timeout_s: float, what: str):
+    def wait(self, sim_clock, cond, timeout_s: float, what: str, alive=None):
+        """Pump until ``cond(message)``; RuntimeError after ``timeout_s`` (wall) or when ``alive()`` is False."""
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             for m in self.pump(sim_clock()):
                 if cond(m):
                     return m
+            if alive is not None and not alive():
+                raise RuntimeError(f"ground station: the companion exited while waiting for {what}")
             time.sleep(0.01)
-        raise RuntimeError(f"ground station: timed out waiting for {what}")
+        raise RuntimeError(f"ground station: timed out after {timeout_s:.0f} s waiting for {what}")
 
     def upload_mission(self, sim_clock, items: list[tuple], timeout_s: float = 30.0) -> None:
         """MAVLink mission protocol: MISSION_COUNT, answer each MISSION_REQUEST(_INT), MISSION_ACK.
@@ -126,12 +138,68 @@ def mission_items(origin, scenario) -> list[tuple]:
     return items
 
 
-def _companion_config(out: Path, port: int, pipeline: str) -> Path:
-    """config/companion.yaml with the demo's link, pipeline, autopilot clock and log path."""
+def scenario_chart_file(scenario, out: Path) -> Path | None:
+    """The chart ``companion run`` loads (``autonomy.chart_file``): the scenario's GeoJSON file; a scenario
+    with polygons only gets them written as GeoJSON (land) around its origin, so the companion sees the same
+    chart as the simulated world."""
+    from companion.geo import GeoOrigin
+    from companion.scenario.runner import AIS_ORIGIN, scenario_chart
+
+    ch = scenario.chart
+    if not ch.polygons and ch.geojson is None:
+        return None
+    if not ch.polygons:
+        path = Path(ch.geojson)
+        return path if path.is_absolute() or not scenario.source_path else Path(scenario.source_path).parent / path
+    origin = GeoOrigin(*scenario.origin_deg) if scenario.origin_deg else AIS_ORIGIN
+    chart = scenario_chart(scenario, origin)
+    features = []
+    for ob in chart.obstacles:
+        ring = []
+        for n, e in ob.polygon.exterior.coords:
+            lat, lon, _ = origin.to_geodetic(n, e, 0.0)
+            ring.append([float(lon), float(lat)])
+        features.append({"type": "Feature", "properties": {"name": ob.name, "kind": ob.kind},
+                         "geometry": {"type": "Polygon", "coordinates": [ring]}})
+    path = out / "chart.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": features}) + "\n")
+    return path
+
+
+#: The link's freshness limits, on the autopilot's clock: scaled by the speed-up in the demo (below).
+CLOCK_SCALED_LINK_KEYS = ("stale_position_s", "stale_attitude_s", "stale_heartbeat_s", "link_timeout_s")
+
+
+def _companion_config(out: Path, port: int, pipeline: str, scenario=None, speedup: float = 1.0,
+                      mid_budget_s: float | None = None) -> Path:
+    """config/companion.yaml with the demo's link, pipeline, autopilot clock and log path; and the scenario's
+    layers, chart and ocean current (what the operator would configure for that sea area).
+
+    The companion follows the autopilot's clock, so at a speed-up K its freshness limits (position 1 s,
+    attitude 0.5 s, ...) would leave it 1/K of the wall time a boat's link has to read a message; they are
+    scaled by K so that the wall-clock tolerance stays what it is at 1x (a loaded machine stalls the process
+    for a few hundred ms). ``mid_budget_s``: the mid level's solve budget (wall clock)."""
     data = read_yaml(CONFIG_DIR / "companion.yaml")
     data["link"]["connect"] = f"tcp:127.0.0.1:{port}"
+    for key in CLOCK_SCALED_LINK_KEYS:
+        data["link"][key] = float(data["link"][key]) * max(speedup, 1.0)
     data.setdefault("autonomy", {})
     data["autonomy"].update(pipeline=pipeline, clock="autopilot", log_path=str(out / "autonomy.jsonl"))
+    if scenario is not None:
+        chart = scenario_chart_file(scenario, out)
+        data["autonomy"].update(layers=scenario.layers, default_speed_mps=scenario.own_ship.trajectory.speed_mps,
+                                current_speed_mps=scenario.current.speed_mps,
+                                current_direction_deg=scenario.current.direction_deg,
+                                short_term_chart_margin_m=scenario.chart.padding_m,
+                                chart_cell_m=scenario.chart.cell_m)
+        if chart is not None:
+            data["autonomy"]["chart_file"] = str(Path(chart).resolve())
+    if mid_budget_s is not None:  # the mid level's wall-clock budget per solve (config/mid_level.yaml: 2 s)
+        mid = read_yaml(CONFIG_DIR / "mid_level.yaml")
+        mid["mid_level"].setdefault("solver", {})["timeout_s"] = float(mid_budget_s)
+        mid_path = out / "mid_level.yaml"
+        mid_path.write_text("# written by companion demo\n" + yaml.safe_dump(mid, sort_keys=False))
+        data["autonomy"]["mid_level_file"] = str(mid_path.resolve())
     path = out / "companion.yaml"
     path.write_text("# written by companion demo\n" + yaml.safe_dump(data, sort_keys=False))
     return path
@@ -182,14 +250,57 @@ def run_log_from(scenario, pipeline: str, truth, records: list[dict], engage_tim
                                  source=x["src"]) for x in track_recs[k]["tracks"])
         plans.append(PlanRecord(r["plan_t"], tracks, np.asarray(r["north"]), np.asarray(r["east"]),
                                 r["all_in_collision"], r["switched"], r["compute_ms"] / 1e3))
-    log = RunLog(scenario, pipeline, t, truth.own, truth.traffic, ref, traj, plans)
+    log = RunLog(scenario, pipeline, t, truth.own, truth.traffic, ref, traj, plans,
+                 chart_polygons=_chart_polygons(scenario))
     log.wall_s = wall_s
     return log
 
 
+def autopilot_timeouts(params: dict, speedup: float) -> dict[str, float]:
+    """The autopilot's throttle-failsafe timeout FS_TIMEOUT (simulated seconds) scaled by the speed-up, like
+    the companion's freshness limits (:func:`_companion_config`): the same wall-clock tolerance as at 1x.
+    RC_OVERRIDE_TIME stays (the companion rightly warns above 3 s), so a stalled companion is still noticed
+    ("Radio Failsafe") before the autopilot holds."""
+    from sitl.params import DEFAULTS
+
+    return {"FS_TIMEOUT": float(params.get("FS_TIMEOUT", DEFAULTS["FS_TIMEOUT"])) * max(speedup, 1.0)}
+
+
+def _wait_for_line(path: Path, text: str, timeout_s: float, proc) -> bool:
+    """Wait (wall clock) until ``text`` appears in the file ``path``; False on timeout or if ``proc`` exits."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end and proc.poll() is None:
+        if path.exists() and text in path.read_text(errors="replace"):
+            return True
+        time.sleep(0.2)
+    return False
+
+
+def progress_line(t_s: float, duration_s: float, own, vessels, texts: list[tuple[float, str]]) -> str:
+    """One progress line: scenario time, own speed, the nearest vessel and the operator's last COLREGs message."""
+    line = f"demo: t={t_s:5.0f}/{duration_s:.0f} s, {own.sog_mps:4.1f} m/s"
+    if vessels:
+        near = min(vessels, key=lambda v: math.hypot(v.north_m - own.north_m, v.east_m - own.east_m))
+        line += f", nearest {near.name} {math.hypot(near.north_m - own.north_m, near.east_m - own.east_m):5.0f} m"
+    last = next((text[5:] for _, text in reversed(texts) if text.startswith("CMP: COLREGS")), None)
+    return line + (f", {last}" if last else "")
+
+
+def _chart_polygons(scenario) -> tuple:
+    """The scenario's chart (polygons and GeoJSON) as [(north, east), ...] lists, for the report."""
+    from companion.geo import GeoOrigin
+    from companion.scenario.runner import AIS_ORIGIN, scenario_chart
+
+    origin = GeoOrigin(*scenario.origin_deg) if scenario.origin_deg else AIS_ORIGIN
+    chart = scenario_chart(scenario, origin)
+    return tuple(chart.occupancy_polygons()) if chart is not None else ()
+
+
 def main(args) -> int:
+    from companion.scenario.encounter_window import score_from_entry
     from companion.scenario.format import load_scenario
     from companion.scenario.report import metrics, plot
+    from companion.scenario.scoring import FROM_SCENARIO, load_scoring_config
     from sitl.config import load_sitl_config
     from sitl.mavlink_endpoints import EndpointError
     from sitl.scenario_traffic import simulator_for_scenario
@@ -207,6 +318,7 @@ def main(args) -> int:
     if args.free_ports:
         cfg = dataclasses.replace(cfg, endpoints=dataclasses.replace(
             cfg.endpoints, gcs_tcp_port=free_local_port(), companion_tcp_port=free_local_port(), udp_out_port=0))
+    cfg = dataclasses.replace(cfg, params={**cfg.params, **autopilot_timeouts(cfg.params, args.speedup)})
     try:
         sim, traffic = simulator_for_scenario(cfg, sc, start_s=None)  # the traffic starts at engagement
     except EndpointError as exc:
@@ -215,27 +327,35 @@ def main(args) -> int:
     ports = sim.ports
     print(f"demo: scenario {sc.name} ({len(sc.traffic)} vessels, {duration:.0f} s simulated), SITL x{args.speedup:g}, "
           f"GCS port {ports['gcs']}, companion port {ports['companion']}, pipeline {args.pipeline}", flush=True)
-    sim.start(args.speedup)
-    companion_cfg = _companion_config(out, ports["companion"], args.pipeline)
+    companion_cfg = _companion_config(out, ports["companion"], args.pipeline, sc, args.speedup,
+                                      args.mid_level_budget)
     log_file = (out / "companion.log").open("w")
     proc = subprocess.Popen([sys.executable, "-m", "companion.cli", "-v", "run", "--config", str(companion_cfg),
                              "--tlog", str(out / "companion.tlog")], stdout=log_file, stderr=subprocess.STDOUT,
                             env=dict(os.environ))
+    # the simulated clock starts once the companion is up (its imports take a minute on a loaded machine), so
+    # the boat does not drift off its start pose and speed while the companion starts
+    up = _wait_for_line(out / "companion.log", "companion: connecting", ENGAGE_TIMEOUT_WALL_S, proc)
+    sim.start(args.speedup)
     gcs = GroundStation(ports["gcs"])
     clock = lambda: sim.time_s  # noqa: E731
-    engage_t = None
+    engage_t = underway_t = None
     end_reason = "duration"
+    failure = None if up else "the companion did not start (see its log)"
     try:
+        if failure is not None:
+            raise RuntimeError(failure)
         gcs.wait(clock, lambda m: m.get_type() == "HEARTBEAT" and m.get_srcSystem() == 1, 20.0, "the autopilot")
         gcs.upload_mission(clock, mission_items(sim.origin, sc))
         print(f"demo: mission uploaded by the ground station at t={sim.time_s:.1f} s", flush=True)
         gcs.wait(clock, lambda m: m.get_type() == "STATUSTEXT" and "CMP: ready" in m.text, ENGAGE_TIMEOUT_WALL_S,
-                 "the companion to have the mission and be ready")  # ready: the disarmed state held 2 s
+                 "the companion to have the mission and be ready",  # ready: the disarmed state held 2 s
+                 alive=lambda: proc.poll() is None)
         gcs.arm()
         gcs.wait(clock, lambda m: m.get_type() == "COMMAND_ACK" and m.command == 400, 10.0, "the arming ack")
         gcs.set_mode("MANUAL")
         gcs.wait(clock, lambda m: m.get_type() == "STATUSTEXT" and "CMP: engaged" in m.text, ENGAGE_TIMEOUT_WALL_S,
-                 "the companion to engage")
+                 "the companion to engage", alive=lambda: proc.poll() is None)
         engage_t = sim.time_s
         traffic.begin(engage_t)  # scenario time 0: the encounter as in the file, whatever the start-up took
         print(f"demo: armed, MANUAL, companion engaged at t={engage_t:.1f} s; scenario traffic starts now",
@@ -243,7 +363,11 @@ def main(args) -> int:
         next_print = 0.0
         tty = sys.stdout.isatty()
         end_t = engage_t + duration
+        u_mission = sc.own_ship.trajectory.speed_mps
         while sim.time_s < end_t:
+            if underway_t is None and (sim.boat.truth.sog_mps >= UNDERWAY_FRACTION * u_mission
+                                       or sim.time_s - engage_t >= UNDERWAY_MAX_S):
+                underway_t = sim.time_s
             for m in gcs.pump(sim.time_s):
                 if m.get_type() == "STATUSTEXT" and "mission complete" in m.text:
                     end_reason = "mission leg done"
@@ -256,16 +380,20 @@ def main(args) -> int:
                 end_reason = "companion disengaged"
                 break
             if time.monotonic() >= next_print:
+                line = progress_line(sim.time_s - engage_t, duration, sim.boat.truth, traffic.traffic.truths,
+                                     gcs.texts)
                 if tty:
-                    print(f"\rdemo: t={sim.time_s:6.1f} / {end_t:.0f} s", end="", flush=True)
+                    print(f"\r{line:<110.110}", end="", flush=True)
                     next_print = time.monotonic() + 2.0
                 else:
-                    print(f"demo: t={sim.time_s:6.1f} / {end_t:.0f} s", flush=True)
+                    print(line, flush=True)
                     next_print = time.monotonic() + 30.0
             time.sleep(0.02)
         print(f"{chr(13) if tty else ''}demo: t={sim.time_s:6.1f} s, stopping ({end_reason})", flush=True)
         gcs.set_mode("HOLD")
         gcs.pump(sim.time_s)
+    except RuntimeError as exc:  # the start-up failed: clean up, say why, no report
+        failure = str(exc)
     finally:
         if proc.poll() is None:
             proc.send_signal(signal.SIGTERM)
@@ -283,10 +411,23 @@ def main(args) -> int:
         gcs.close()
         log_file.close()
     wall_s = time.monotonic() - wall0
+    if failure is not None:
+        print(f"companion demo: {failure}; the companion's output is in {out}/companion.log", file=sys.stderr)
+        return 1
     records = read_autonomy_log(out / "autonomy.jsonl")
     truth = traffic.truth_log()
     log = run_log_from(sc, args.pipeline, truth, records, engage_t, wall_s)
     m = metrics(log)
+    # each encounter scored from where it begins (Paper I eq. 12), not from the run's first seconds
+    score, starts = score_from_entry(log.times_s, log.own, log.traffic, load_scoring_config(),
+                                     names=[v.name for v in sc.traffic],
+                                     encounters=[FROM_SCENARIO.get(x) for x in sc.situations],
+                                     earliest_s=underway_t)
+    m["colregs_score_whole_run"] = m["colregs_score"]
+    m["colregs_score"] = score.to_dict()
+    t_first = float(log.times_s[0]) if log.times_s.size else 0.0
+    m["colregs_score_from_s"] = {v.name: round(t0 - t_first, 1) for v, t0 in zip(sc.traffic, starts, strict=True)}
+    m["underway_at_s"] = None if underway_t is None or engage_t is None else round(underway_t - engage_t, 1)
     stats = next((r for r in reversed(records) if r["kind"] == "stats"), None)
     labels = [{"t": round(t, 1), "text": text[5:]} for t, text in gcs.texts if text.startswith("CMP: COLREGS")]
     m.update({
@@ -320,9 +461,28 @@ def main(args) -> int:
     score = m["colregs_score"]
     for e in score["encounters"]:
         worst = min(e["rules"], key=lambda r: r["score"])
-        print(f"  COLREGs score {e['name']:<10} ({e['encounter']}, rule {e['rule']}): {e['score']:.2f}"
+        print(f"  COLREGs score {e['name']:<10} from t={m['colregs_score_from_s'][e['name']]:.0f} s "
+              f"({e['encounter']}, rule {e['rule']}): {e['score']:.2f}"
               f"{' SERIOUS' if e['serious'] else ''}; lowest rule {worst['rule']} {worst['score']:.2f} "
               f"{'; '.join(worst['reasons'])}")
-    ok = (engage_t is not None and not m["collision"] and not score["serious"]
-          and end_reason in ("duration", "mission leg done"))
-    return 0 if ok else 1
+    failures = verdict(m, engage_t, end_reason)
+    m["verdict"] = failures or ["ok"]
+    (out / "metrics.json").write_text(json.dumps(m, indent=2) + "\n")
+    print(f"  verdict: {'; '.join(failures) if failures else 'ok'} (exit status {1 if failures else 0})")
+    return 1 if failures else 0
+
+
+def verdict(m: dict, engage_t: float | None, end_reason: str) -> list[str]:
+    """Why the demo failed (empty: it passed): never engaged, a collision, a COLREGs score flagged serious
+    (companion/scenario/scoring.py), or a run cut short (companion exited or disengaged)."""
+    out = []
+    if engage_t is None:
+        out.append("never engaged")
+    if m["collision"]:
+        out.append("collision")
+    serious = [e["name"] for e in m["colregs_score"]["encounters"] if e["serious"]]
+    if serious:
+        out.append(f"serious COLREGs violation ({', '.join(serious)})")
+    if end_reason not in ("duration", "mission leg done"):
+        out.append(end_reason)
+    return out

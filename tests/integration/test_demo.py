@@ -1,29 +1,48 @@
 """`companion demo` end to end, shortened: SITL thread, ground-station mission upload over the MAVLink mission
-protocol, arm + MANUAL, a real `companion run` process on the autopilot clock, the report files."""
+protocol, arm + MANUAL, a real `companion run` process on the autopilot clock with the full stack (high level on
+the harbour chart, mid level, BC-MPC), the report files; and the exit verdict."""
 
 from __future__ import annotations
 
 import argparse
 import json
 
+import yaml
+
 from companion import demo
 
 
-def test_demo_runs_the_companion_process_and_writes_the_report(tmp_path, capsys):
+def test_demo_runs_the_full_stack_in_the_companion_process_and_writes_the_report(tmp_path, capsys):
     parser = argparse.ArgumentParser()
     demo.add_arguments(parser)
-    args = parser.parse_args(["--out", str(tmp_path), "--duration", "40", "--speedup", "4", "--free-ports"])
+    # the harbour approach, first 40 s (the ignoring vessel O1 is labelled: her t_CPA is ~230 s from the start)
+    args = parser.parse_args(["--out", str(tmp_path), "--duration", "40", "--speedup", "2", "--free-ports"])
     rc = demo.main(args)
     out = capsys.readouterr().out
     log = (tmp_path / "companion.log").read_text()
     assert rc == 0, out + log
+    cfg = yaml.safe_load((tmp_path / "companion.yaml").read_text())["autonomy"]
+    assert cfg["layers"] == "full" and cfg["chart_file"].endswith("config/charts/harbour.geojson")
+    assert cfg["current_speed_mps"] == 0.7 and cfg["current_direction_deg"] == 135
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert (tmp_path / "demo.png").stat().st_size > 10_000
     assert m["engaged_at_s"] is not None and m["end_reason"] == "duration" and m["companion_exit_code"] == 0
     msgs = " | ".join(m["operator_messages"])
-    assert "CMP: mission" in msgs and "CMP: engaged" in msgs and "plan followed" in msgs, msgs
-    assert any("HEAD-ON" in x["text"] for x in m["colregs_labels_seen"]), msgs  # the ferry, over MAVLink AIS
-    assert m["pipeline_counts"]["ais_vessel"] >= 4 and m["pipeline_counts"]["plans"] >= 5
-    assert m["scheduler_stats_ms"]["controller"]["count"] >= 250  # ~10 Hz on the autopilot's clock for 40 s
-    assert not m["collision"] and len(m["vessels"]) == 2
-    assert "min distance" in out and "collision: no" in out
+    assert "chart: 5 obstacles" in msgs and "high level: plan ready" in msgs, msgs  # the chart reached the planner
+    assert "CMP: engaged" in msgs, msgs
+    assert any("STAND-ON" in x["text"] for x in m["colregs_labels_seen"]), msgs  # O1, over MAVLink AIS
+    assert len(m["vessels"]) == 5 and not m["collision"] and m["verdict"] == ["ok"]
+    assert m["static_min_distance_m"] > 100.0
+    assert "verdict: ok (exit status 0)" in out and "nearest O1-ignores" in out
+
+
+def _metrics(collision=False, serious=()):
+    return {"collision": collision,
+            "colregs_score": {"encounters": [{"name": n, "serious": n in serious} for n in ("O1", "O2")]}}
+
+
+def test_the_exit_verdict_fails_on_a_collision_a_serious_flag_or_a_cut_run():
+    assert demo.verdict(_metrics(), 12.0, "mission leg done") == []
+    assert demo.verdict(_metrics(collision=True), 12.0, "duration") == ["collision"]
+    assert demo.verdict(_metrics(serious=("O2",)), 12.0, "duration") == ["serious COLREGs violation (O2)"]
+    assert demo.verdict(_metrics(), None, "companion disengaged") == ["never engaged", "companion disengaged"]

@@ -1,0 +1,50 @@
+"""Score each encounter of a long multi-vessel run from when it begins (pure numpy).
+
+companion/scenario/scoring.py judges an encounter from the first sample of the arrays it is given: the
+nominal course and speed are the own ship's over the first seconds, and every later course change counts
+as a manoeuvre. In a run that meets several vessels one after the other along a planned route (Paper I
+scenario 2, the demo's harbour approach) the first seconds are long before most encounters, and the
+route's own bends (the high-level plan round an island) would count as turns for a vessel met ten minutes
+later. Here each vessel's encounter starts where the COLREGs interpreter would enter its situation, Paper I
+eq. 12: predicted d_CPA below ``d_cpa_m`` and 0 <= t_CPA <= ``t_cpa_s`` (straight lines from the true
+states, eqs. 9-10), and is scored on the run from there on.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from companion.colregs.cpa import distance_at, time_to_cpa
+from companion.scenario.scoring import Encounter, RunScore, ScoringConfig, score_encounter
+
+
+def encounter_start(own: np.ndarray, target: np.ndarray, *, d_cpa_m: float = 900.0, t_cpa_s: float = 270.0) -> int:
+    """First sample index at which eq. 12's entry criterion holds for ``target`` (T, 4) against ``own``
+    (T, 4) (rows north, east, course, speed); 0 if it never does (the whole run is the encounter)."""
+    own, target = np.asarray(own, dtype=float), np.asarray(target, dtype=float)
+    dn, de = target[:, 0] - own[:, 0], target[:, 1] - own[:, 1]
+    dvn = target[:, 3] * np.cos(target[:, 2]) - own[:, 3] * np.cos(own[:, 2])
+    dve = target[:, 3] * np.sin(target[:, 2]) - own[:, 3] * np.sin(own[:, 2])
+    t = time_to_cpa(dn, de, dvn, dve)
+    d = distance_at(dn, de, dvn, dve, t)
+    hit = np.flatnonzero((d < d_cpa_m) & (t >= 0.0) & (t <= t_cpa_s))
+    return int(hit[0]) if hit.size else 0
+
+
+def score_from_entry(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, cfg: ScoringConfig, *,
+                     names: Sequence[str], encounters: Sequence[Encounter | None],
+                     d_cpa_m: float = 900.0, t_cpa_s: float = 270.0, earliest_s: float | None = None
+                     ) -> tuple[RunScore, list[float]]:
+    """:func:`companion.scenario.scoring.score_run`, each target from its :func:`encounter_start` (not before
+    ``earliest_s``: e.g. when the own ship is under way); the score and the start times (s)."""
+    out, starts = [], []
+    k0 = 0 if earliest_s is None else int(np.searchsorted(t_s, earliest_s))
+    for i in range(traffic.shape[0]):
+        k = encounter_start(own[k0:], traffic[i, k0:], d_cpa_m=d_cpa_m, t_cpa_s=t_cpa_s) + k0
+        k = min(k, len(t_s) - 2)
+        starts.append(float(t_s[k]))
+        out.append(score_encounter(t_s[k:], own[k:], traffic[i, k:], cfg, encounter=encounters[i], index=i,
+                                   name=names[i]))
+    return RunScore(tuple(out)), starts

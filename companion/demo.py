@@ -33,6 +33,9 @@ DEFAULT_SCENARIO = CONFIG_DIR / "scenarios" / "demo-harbour.yaml"
 #: Wall-clock limit for the companion to start, plan the mission and engage: the full stack imports casadi and
 #: plans the mission (high level) first; on a loaded 2-core machine that took over a minute.
 ENGAGE_TIMEOUT_WALL_S = 240.0
+#: SIGTERM -> SIGKILL grace: the companion releases the outputs at once, then waits for a running slow task (a
+#: high-level or mid-level solve: tens of seconds on the loaded machine) before it exits.
+STOP_GRACE_WALL_S = 60.0
 #: The encounters are scored from when the own ship is under way: at this fraction of the mission speed, or at
 #: the latest this long (SITL time) after engaging (the boat slows while the companion starts up).
 UNDERWAY_FRACTION = 0.9
@@ -42,7 +45,7 @@ UNDERWAY_MAX_S = 120.0
 def add_arguments(parser) -> None:
     parser.add_argument("--out", default="out/demo", help="report folder (default: %(default)s)")
     parser.add_argument("--scenario", default=str(DEFAULT_SCENARIO), help="scenario YAML (default: %(default)s)")
-    parser.add_argument("--speedup", type=float, default=2.0,
+    parser.add_argument("--speedup", type=float, default=3.0,
                         help="SITL speed-up; the companion follows the autopilot's clock (default: %(default)s)")
     parser.add_argument("--pipeline", choices=("bcmpc", "dw"), default="bcmpc", help="short-term layer")
     parser.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
@@ -398,7 +401,7 @@ def main(args) -> int:
         if proc.poll() is None:
             proc.send_signal(signal.SIGTERM)
             try:
-                proc.wait(timeout=20)
+                proc.wait(timeout=STOP_GRACE_WALL_S)
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()

@@ -16,7 +16,9 @@ import contextlib
 import errno
 import logging
 import selectors
+import signal
 import socket
+import subprocess
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
@@ -28,6 +30,19 @@ def free_local_port(kind: int = socket.SOCK_STREAM) -> int:
     with socket.socket(socket.AF_INET, kind) as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def stop_process(proc: subprocess.Popen, timeout_s: float = 30.0) -> int:
+    """Stop a child process as systemd would: SIGTERM, wait up to ``timeout_s``, then SIGKILL. Returns its
+    exit code (a process that already ended is only reaped)."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    return proc.wait()
 
 log = logging.getLogger(__name__)
 

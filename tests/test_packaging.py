@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import sysconfig
@@ -19,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from sitl.mavlink_endpoints import free_local_port
+from sitl.mavlink_endpoints import free_local_port, stop_process
 
 ROOT = Path(__file__).resolve().parent.parent
 pytestmark = pytest.mark.slow
@@ -102,20 +101,14 @@ def test_installed_sitl_and_run_talk_over_mavlink(installed):
             time.sleep(2.0)  # parameters, mission download, a few controller ticks
             assert run.poll() is None, "".join(lines)
         finally:
-            run.send_signal(signal.SIGTERM)
-            run.wait(timeout=30)
+            stop_process(run, 30.0)
             reader.join(timeout=10)
         err = "".join(lines)
         assert run.returncode == 0, err
         assert "autopilot connected" in err and "pipeline bcmpc" in err
         assert "companion stopped" in err and "Traceback" not in err
     finally:
-        sim.send_signal(signal.SIGTERM)
-        try:
-            sim.communicate(timeout=20)
-        except subprocess.TimeoutExpired:
-            sim.kill()
-            sim.communicate()
+        stop_process(sim, 20.0)
 
 
 def test_installed_scenario_run_of_a_shipped_scenario(installed):

@@ -19,7 +19,6 @@ import argparse
 import json
 import math
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -27,7 +26,8 @@ from pathlib import Path
 
 from companion.config import CONFIG_DIR
 from companion.demo import GroundStation
-from sitl.mavlink_endpoints import free_local_port
+from companion.link.settings import load_link_config
+from sitl.mavlink_endpoints import free_local_port, stop_process
 
 AGILE = "sitl_boats/agile.yaml"
 
@@ -53,16 +53,6 @@ def _ground_station(port: int, timeout_s: float = 60.0) -> GroundStation:
 
 def _start(cmd: list[str], env: dict, log: Path) -> subprocess.Popen:
     return subprocess.Popen(cmd, env=env, stdout=log.open("w"), stderr=subprocess.STDOUT)
-
-
-def _stop(p: subprocess.Popen) -> None:
-    if p.poll() is None:
-        p.send_signal(signal.SIGTERM)
-        try:
-            p.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            p.wait()
 
 
 def _items(lat0: float, lon0: float, points_ne, speed_mps: float | None) -> list[tuple]:
@@ -123,13 +113,15 @@ def identify(out: Path, speedup: float, env0: dict, resume: Path | None = None) 
         gcs.close()
     finally:
         if ident is not None:
-            _stop(ident)
-        _stop(sim)
+            stop_process(ident)
+        stop_process(sim)
     return model
 
 
 def sail(out: Path, name: str, vessel: Path, speedup: float, side_m: float, speed_mps: float, env0: dict,
-         max_sim_s: float) -> dict:
+         max_sim_s: float, accept_m: float) -> dict:
+    """Sail the square with ``vessel``; a corner counts as reached within ``accept_m`` (the acceptance radius
+    ``companion run`` gives a waypoint without its own: link.default_acceptance_radius_m)."""
     gcs_port, comp_port = free_local_port(), free_local_port()
     extra = ("link:\n  max_yaw_rate_rps: 8.0\nautonomy:\n  clock: autopilot\n"
              f"  log_path: {out / f'{name}-autonomy.jsonl'}\n")
@@ -163,17 +155,19 @@ def sail(out: Path, name: str, vessel: Path, speedup: float, side_m: float, spee
                 break
             if t_engaged is not None and track and track[-1][0] - t_engaged > max_sim_s:
                 break
-            if t_engaged is not None and _all_reached(track, square, 25.0):
+            if t_engaged is not None and (_all_reached(track, square, accept_m)
+                                          or any("mission complete" in t for t in texts)):
                 break
             time.sleep(0.02)
         gcs.close()
     finally:
         if run is not None:
-            _stop(run)
-        _stop(sim)
+            stop_process(run)
+        stop_process(sim)
     closest = [min((math.hypot(n - wn, e - we) for _, n, e in track), default=math.inf) for wn, we in square]
-    order_ok = _all_reached(track, square, 25.0)
-    res = {"vessel": str(vessel), "closest_m": [round(c, 1) for c in closest], "all_within_25_m_in_order": order_ok,
+    order_ok = _all_reached(track, square, accept_m)
+    res = {"vessel": str(vessel), "closest_m": [round(c, 1) for c in closest], "acceptance_radius_m": accept_m,
+           "all_reached_in_order": order_ok,
            "simulated_s": round(track[-1][0] - track[0][0], 1) if track else 0.0,
            "companion_texts": texts[-12:]}
     print(f"{name}: closest approach per waypoint {res['closest_m']} m; all reached in order: {order_ok}", flush=True)
@@ -203,8 +197,10 @@ def main(argv: list[str] | None = None) -> int:
     wall0 = time.monotonic()
     model = args.model or identify(args.out, args.speedup, env0, args.resume)
     results = {"identify_wall_s": round(time.monotonic() - wall0, 1), "model": str(model)}
+    accept_m = load_link_config().default_acceptance_radius_m
     for name, vessel in (("default", CONFIG_DIR / "vessels" / "sitl_boat.yaml"), ("fitted", model)):
-        results[name] = sail(args.out, name, vessel, args.speedup, args.side, args.speed, env0, args.max_sim)
+        results[name] = sail(args.out, name, vessel, args.speedup, args.side, args.speed, env0, args.max_sim,
+                             accept_m)
     (args.out / "results.json").write_text(json.dumps(results, indent=2))
     print(json.dumps({k: v for k, v in results.items() if k in ("identify_wall_s",)}))
     return 0

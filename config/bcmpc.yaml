@@ -13,6 +13,7 @@ bcmpc:
   along_track_gain: 0.005  # gamma_s, 1/s (Paper F)
   los_max_speed_mps: 17.5  # U_max,LOS in eq. 23
   los_epsilon: 0.05  # epsilon in eq. 23
+  los_speed_course: "los"  # course in eq. 23's cos: los = chi_d,LOS (bounded), vessel = Paper F
   guidance_sample: "separate"  # separate: Paper I zero fix + extra sample; replace: Papers F/H
   restrict_window: true  # shrink the acceleration window to feasible steady states first
   w_align: 1.5  # w_al (Paper H)

@@ -65,6 +65,8 @@ class BcmpcConfig:
     along_track_gain: float = param(0.005, min=0.0, doc="gamma_s, 1/s (Paper F)")
     los_max_speed_mps: float = param(17.5, min=0.1, doc="U_max,LOS in eq. 23")
     los_epsilon: float = param(0.05, min=1e-6, max=1.0, doc="epsilon in eq. 23")
+    los_speed_course: str = param("los", choices=("los", "vessel"),
+                                  doc="course in eq. 23's cos: los = chi_d,LOS (bounded), vessel = Paper F")
     guidance_sample: str = param("separate", choices=("separate", "replace"),
                                  doc="separate: Paper I zero fix + extra sample; replace: Papers F/H")
     restrict_window: bool = param(True, doc="shrink the acceleration window to feasible steady states first")
@@ -208,7 +210,7 @@ class BranchingCourseMpc:
         self._envelope = SteadyStateEnvelope.of(model)
         self._cache: dict = {}
         self._los = LosGains(config.lookahead_m, config.along_track_gain, config.los_max_speed_mps,
-                             config.los_epsilon)
+                             config.los_epsilon, config.los_speed_course)
 
     def reset(self) -> None:
         self.previous = None

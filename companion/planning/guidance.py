@@ -75,10 +75,26 @@ class LosGains:
     along_track_gain: float = 0.005
     max_speed_mps: float = 17.5
     epsilon: float = 0.05
+    #: the course in eq. 23's cos(chi - chi_path): "los" = chi_d,LOS of eq. 21 (the course the
+    #: guidance manoeuvre ends at; bounded gain), "vessel" = the vessel's course as printed in Paper F
+    speed_course: str = "los"
+
+    def __post_init__(self):
+        if self.speed_course not in ("los", "vessel"):
+            raise ValueError(f"speed_course must be 'los' or 'vessel', not {self.speed_course!r}")
 
 
 def los_guidance(traj: DesiredTrajectory, t_s, north_m, east_m, course_rad, gains: LosGains):
     """Desired course (eq. 21) and speed (eq. 23) with the path particle fixed at p_d(t).
+
+    Eq. 23 asks for the speed whose along-path part U cos(chi - chi_path) is U_t - gamma_s s
+    (eq. 22 solved for U). Paper F takes chi as the vessel's course; during an avoidance
+    manoeuvre that is far off the path course and 1/cos (up to 1/epsilon = 20) drives the
+    reference to U_max,LOS (the 11-17.5 m/s spikes). With ``speed_course="los"`` (default) chi is
+    chi_d,LOS of eq. 21, the course the guidance sample turns to, so speed and course of the
+    sample agree at its end and the gain is bounded:
+    U_d,LOS <= min(U_max,LOS, (U_t - gamma_s s) * sqrt(1 + (e / Delta)^2)), i.e. above U_t only
+    by the along-track catch-up (eq. 22) and the LOS approach angle.
 
     All arguments broadcast; returns (chi_d_LOS, U_d_LOS).
     """
@@ -90,7 +106,8 @@ def los_guidance(traj: DesiredTrajectory, t_s, north_m, east_m, course_rad, gain
     s = dn * np.cos(chi_path) + de * np.sin(chi_path)  # along-track, + ahead of the particle
     e = -dn * np.sin(chi_path) + de * np.cos(chi_path)  # cross-track, + to starboard of the path
     chi_los = wrap_pi(chi_path + np.arctan(-e / gains.lookahead_m))
-    c = np.cos(np.asarray(course_rad) - chi_path)
+    course = chi_los if gains.speed_course == "los" else np.asarray(course_rad)
+    c = np.cos(course - chi_path)
     denom = np.where(np.abs(c) > gains.epsilon, c, gains.epsilon)
     u_los = np.clip((u_t - gains.along_track_gain * s) / denom, 0.0, gains.max_speed_mps)
     return chi_los, u_los

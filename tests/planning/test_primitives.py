@@ -61,12 +61,35 @@ def test_zero_fix_keeps_zero_and_adds_desired_sample():
     assert 0.7 in s[0] and 0.0 not in s[0]  # Paper F: nearest sample replaced, zero missing
 
 
+@pytest.mark.parametrize("course_off_deg", [0.0, 30.0, 60.0, 88.0, 92.0, 120.0])
+def test_los_speed_stays_near_trajectory_speed_when_course_is_off_the_path(course_off_deg):
+    """The avoidance case: 150 m to starboard of the path and 40 m behind the particle with the
+    course far off the path course. Eq. 23 with the vessel course asked up to 17.5 m/s for a 6 m/s
+    trajectory; with chi_d,LOS the reference is the bound U_t - gamma_s s times sqrt(1 + (e/Delta)^2)."""
+    traj = DesiredTrajectory.from_waypoints([(0, 0), (5000, 0)], 6.0)
+    north, east = 6.0 * 100.0 - 40.0, 150.0
+    course = np.radians(course_off_deg)
+    _, u = los_guidance(traj, 100.0, north, east, course, LosGains())
+    bound = (6.0 + 0.005 * 40.0) * np.sqrt(1 + (150.0 / 500.0) ** 2)
+    assert u == pytest.approx(bound)
+    assert u < 6.5  # vs. the 6 m/s mission speed
+    _, u_paper = los_guidance(traj, 100.0, north, east, course, LosGains(speed_course="vessel"))
+    if 60.0 <= course_off_deg <= 88.0:
+        assert u_paper > 12.0  # the spike the literal law gives (the demo's 11 m/s, the fjord's 14)
+
+
+def test_los_speed_course_mode_is_checked():
+    with pytest.raises(ValueError, match="speed_course"):
+        LosGains(speed_course="ground")
+
+
 def test_los_desired_acceleration_converges_to_path():
     traj = DesiredTrajectory.from_waypoints([(0, 0), (1000, 0)], 5.0)
     chi, u = los_guidance(traj, 10.0, 50.0, 100.0, 0.0, LosGains())
     assert -np.pi / 2 < chi < 0  # right of the path: steer to port
     assert chi == pytest.approx(np.arctan(-100 / 500))
-    assert u == pytest.approx(5.0 - 0.005 * 0.0)  # at the particle: trajectory speed
+    # at the particle: trajectory speed, along the path once on the LOS course (eq. 22)
+    assert u * np.cos(chi) == pytest.approx(5.0 - 0.005 * 0.0)
     udot, rdot = desired_accelerations(u, chi, 4.0, 0.0, 5.0, 5.0, 1.0)
     _, du = speed_primitive(np.array([5.0]), udot, 5.0, 1.0)
     _, _, dchi = course_primitive(np.array([5.0]), rdot, 5.0, 1.0)

@@ -38,6 +38,7 @@ import numpy as np
 
 from companion.chart import Chart, waypoint_problem
 from companion.colregs.config import load_colregs_config
+from companion.colregs.geometry import Duty, Situation
 from companion.colregs.interpreter import ColregsInterpreter, ColregsUpdate
 from companion.config import CONFIG_DIR, load, param
 from companion.control import Setpoint, VesselController, load_control_config
@@ -49,6 +50,7 @@ from companion.link.settings import FollowerConfig
 from companion.model.steady_state import envelope_of
 from companion.model.vessel_model import load_vessel_model
 from companion.planning.guidance import DesiredTrajectory
+from companion.planning.handover import hold_reason, join_at_nearest
 from companion.planning.high_level.config import load_high_level_config
 from companion.planning.high_level.plan import plan_mission
 from companion.planning.mid_level import MidLevelLayer, load_mid_level_config
@@ -165,6 +167,7 @@ class MidLevelOutcome:
     step: object | None  # MidLevelStep
     error: str | None
     compute_s: float
+    nominal: object | None = None  # the DesiredTrajectory it planned on (a late result on an old one is dropped)
 
 
 @dataclass(frozen=True)
@@ -276,6 +279,8 @@ class AutonomyCore:
         self._high_done = -1
         self._high_plan = None  # HighLevelPlan of the current version
         self._high_time_s = 0.0
+        self._high_held: str | None = None  # why a new high-level plan waits (stand-on), None: adopted
+        self._port_stand_on_course: float | None = None  # Rule 17(c): no port turn from it (None: free)
         self.mid = None
         if cfg.layers in ("mid", "full"):  # its own interpreter, evaluated at the mid level's instants (Paper I)
             mid_cfg = load_mid_level_config(config_dir / cfg.mid_level_file)
@@ -443,7 +448,13 @@ class AutonomyCore:
         self._status(reporting.INFO if plan.status == "optimal" else reporting.WARNING,
                      f"high level: {plan.summary()} in {out.compute_s:.1f} s"[:150], now)
         if self.engaged and self._own is not None:
-            self._rebuild_trajectory(self._own, now)
+            arrived = max(now, self._own.time_s)
+            self._high_held = hold_reason(s.track_id for s in self.colregs.situations.values()
+                                          if s.duty is Duty.STAND_ON)
+            if self._high_held is not None:  # Rule 17(a)(i): no route change while standing on
+                self._status(reporting.NOTICE, f"high level: plan held, {self._high_held}"[:150], arrived)
+            else:
+                self._rebuild_trajectory(self._own, arrived)
 
     # -- mid level (worker thread in real time, inline in lock-step) ---------------------------------------
 
@@ -458,13 +469,19 @@ class AutonomyCore:
             step = self.mid.step(at_time(own, release), tracks, nominal, self.static_ellipses, self.current_ne,
                                  release)
         except Exception as exc:  # reported on the loop thread; the short-term layer follows the nominal
-            return MidLevelOutcome(release, None, f"{type(exc).__name__}: {exc}", time.perf_counter() - t0)
-        return MidLevelOutcome(release, step, None, time.perf_counter() - t0)
+            return MidLevelOutcome(release, None, f"{type(exc).__name__}: {exc}", time.perf_counter() - t0,
+                                   nominal)
+        return MidLevelOutcome(release, step, None, time.perf_counter() - t0, nominal)
 
     def on_mid_level(self, out: MidLevelOutcome | None) -> None:
         if out is None or not self.engaged or out.time_s < (self._engaged_since or 0.0):
             return
         now = out.time_s
+        if self._mid_result_stale(out):
+            self._status(reporting.NOTICE, "mid level: result on a replaced route dropped; re-planning", now)
+            if self.mid is not None:
+                self.mid.next_run_s = -math.inf
+            return
         if out.error is not None:
             failure = f"mid level failed: {out.error}"
         else:
@@ -479,6 +496,11 @@ class AutonomyCore:
             self._mid_failure = failure
         for listener in self.mid_listeners:
             listener(out)
+
+    def _mid_result_stale(self, out: MidLevelOutcome) -> bool:
+        """A late mid-level result planned on a nominal trajectory that has been replaced since (a high-level
+        plan or a new mission arrived during the solve): its plan, or its fallback, is for the old route."""
+        return out.nominal is not None and out.nominal is not self._nominal
 
     # -- sensors and tracks ---------------------------------------------------------------------------
 
@@ -506,6 +528,11 @@ class AutonomyCore:
             tracks = self.tracker.tracks(now, retrodiction=self.retrodiction)
         self._tracks = tracks
         update = self.colregs.update(at_time(own, now), tracks)
+        self._rule17_port(update, own)
+        if self._high_held is not None and not update.stand_on_ids() and self.engaged:
+            self._high_held = None  # the stand-on is over: the held plan becomes the nominal, joined where we are
+            self._status(reporting.NOTICE, "high level: held plan adopted (stand-on over)", now)
+            self._rebuild_trajectory(at_time(own, now), now)
         # label texts to the operator: a budget per report interval, give-way / emergency first, the rest
         # counted and summed up once per interval (a flood of targets must not flood the ground station)
         window = self.intake.cfg.report_interval_s
@@ -526,11 +553,27 @@ class AutonomyCore:
         for listener in self.track_listeners:
             listener(tracks, update, now)
 
+    def _rule17_port(self, update: ColregsUpdate, own: VesselState) -> None:
+        """Rule 17(c) for the short-term layer: while the own ship stands on (SO) for a vessel crossing
+        from her port side she must not turn to port; the course she stood on with is the reference."""
+        port_so = any(s.label is Situation.SO and s.bearing_rad < 0.0 for s in update.situations.values())
+        if not port_so:
+            self._port_stand_on_course = None
+        elif self._port_stand_on_course is None:
+            self._port_stand_on_course = own.cog_rad
+        if hasattr(self.short_term, "no_port_turn_from"):
+            self.short_term.no_port_turn_from = self._port_stand_on_course
+
     # -- mission legs -----------------------------------------------------------------------------------
 
     def _rebuild_trajectory(self, state: VesselState, now: float) -> None:
         if self._high_plan is not None and self._high_plan.usable:
-            self._trajectory = self._nominal = self._high_plan.trajectory_at(self._high_time_s)
+            plan = self._high_plan.trajectory_at(self._high_time_s)
+            if plan is not None and now > self._high_time_s:  # a late plan: join it where the boat is
+                plan = join_at_nearest(plan, state.north_m, state.east_m, now,
+                                       t_max_s=now + (now - self._high_time_s))
+            self._trajectory = self._nominal = plan
+            self._high_held = None
             self._plan = None
             self._plan_time_s = -math.inf
             self.short_term.reset()
@@ -624,6 +667,7 @@ class AutonomyCore:
         if self.cfg.layers in ("high", "full"):  # the nominal trajectory starts where the boat is
             self._plan_version += 1
             self._high_plan = None
+            self._high_held = None
         if self._mission is not None:
             self.follower.restart_leg(state)
             self._rebuild_trajectory(state, now)

@@ -83,6 +83,8 @@ class BcmpcConfig:
     gamma_1: float = param(0.1, min=0.0, max=1.0, doc="obstacle cost gradient parameter")
     sample_time_s: float = param(1.0, min=0.05, max=10.0, doc="time step of the discretised objective")
     period_s: float = param(5.0, min=0.1, doc="iteration period (0.2 Hz in the papers)")
+    rule17_port_tolerance_rad: float = param(0.0873, min=0.0, max=1.0,
+                                             doc="Rule 17(c): port course change allowed while standing on")
 
     def __post_init__(self):
         n = len(self.step_times_s)
@@ -207,6 +209,10 @@ class BranchingCourseMpc:
         self.model = model
         self.grid = grid
         self.previous: MotionPlan | None = None
+        #: Rule 17(c): set (to the course the own ship stands on with, rad) while she is the stand-on vessel in
+        #: a crossing with a vessel on her port side; candidates turning to port of it are then dropped
+        #: whenever a candidate that does not stays out of every collision region
+        self.no_port_turn_from: float | None = None
         self._envelope = SteadyStateEnvelope.of(model)
         self._cache: dict = {}
         self._los = LosGains(config.lookahead_m, config.along_track_gain, config.los_max_speed_mps,
@@ -411,6 +417,11 @@ class BranchingCourseMpc:
         collide = np.bincount(ki, weights=inside, minlength=k) > 0
         return avoid, collide
 
+    def port_turns(self, tree: _Tree, course_rad: float) -> np.ndarray:
+        """(K,) True for candidates whose desired course goes more than the tolerance to port of
+        ``course_rad`` anywhere on the horizon (Rule 17(c))."""
+        return (wrap_pi(tree.chi_d - course_rad) < -self.config.rule17_port_tolerance_rad).any(axis=1)
+
     # -- iteration ----------------------------------------------------------
     def step(self, own: VesselState, tracks, traj: DesiredTrajectory, time_s: float) -> BcmpcResult:
         """One BC-MPC iteration at ``time_s``: returns the chosen plan (eq. 26 / Paper H eq. 3)."""
@@ -427,6 +438,10 @@ class BranchingCourseMpc:
         valid = tree.valid
         if not valid.any():  # cannot happen with the zero sample, but never return nothing
             valid = np.ones_like(valid)
+        if self.no_port_turn_from is not None:
+            port = self.port_turns(tree, self.no_port_turn_from)
+            if (valid & ~port & ~collide).any():  # "if the circumstances of the case admit" (Rule 17(c))
+                valid = valid & ~port
         masked = np.where(valid, cost, np.inf)
         chosen = int(np.argmin(masked))
         p = tree.params[chosen]

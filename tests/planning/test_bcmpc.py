@@ -122,3 +122,25 @@ def test_bad_input_is_an_error():
         planner.step(VesselState(0.0, float("inf"), 0.0, 5.0, 0.0, 0.0, 0.0), [], TRAJ, 0.0)
     with pytest.raises(ValueError, match="T_ramp"):
         BcmpcConfig(ramp_time_s=2.0)
+
+
+def _min_course(res, times):
+    return min(res.plan.reference(float(t)).course_rad for t in times)
+
+
+def test_rule17c_no_port_turn_for_a_crossing_vessel_on_the_port_side():
+    """Stand-on in a crossing, the give-way vessel from port not acting (Rule 17(a)(ii)/(b)): with
+    ``no_port_turn_from`` set the chosen trajectory never turns to port of the stand-on course (beyond the
+    tolerance) while a collision-free alternative exists; without it the BC-MPC follows its route, which bends
+    45 deg to port here (the demo's route round an island), towards the vessel on its port side."""
+    own = VesselState(0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0)
+    to_port = DesiredTrajectory.from_waypoints([(0, 0), (100, 0), (1500, -1400)], 5.0)
+    crossing = [Track(1, 0.0, 400.0, -500.0, 0.0, 5.0)]  # from port, heading east, ahead of us at 80-100 s
+    free = BranchingCourseMpc(CFG, MODEL).step(own, crossing, to_port, 0.0)
+    bound = BranchingCourseMpc(CFG, MODEL)
+    bound.no_port_turn_from = 0.0
+    held = bound.step(own, crossing, to_port, 0.0)
+    times = np.arange(0.0, 80.0, 1.0)
+    assert _min_course(free, times) < -CFG.rule17_port_tolerance_rad  # what Rule 17(c) forbids
+    assert _min_course(held, times) >= -CFG.rule17_port_tolerance_rad - 1e-9
+    assert not held.all_in_collision and np.isfinite(held.cost[held.chosen])

@@ -3,8 +3,9 @@ stale short-term layer falls back to the mission leg and says so, mission end ho
 
 import numpy as np
 
-from companion.core import LAYER_BCMPC, LAYER_DONE, LAYER_LEG
+from companion.core import LAYER_BCMPC, LAYER_DONE, LAYER_LEG, HighLevelOutcome
 from companion.link import reporting
+from companion.planning.guidance import DesiredTrajectory
 from companion.scenario.format import scenario_from_mapping
 from companion.scenario.report import metrics
 from companion.scenario.runner import run
@@ -96,3 +97,56 @@ def test_full_layers_plan_round_an_island_the_legs_cross():
     assert traj_e > 150.0 + 100.0  # the nominal trajectory leaves the island and its margin aside
     assert m["static_min_distance_m"] > 50.0, m["static_min_distance_m"]  # the boat never near the island
     assert log.own[-1, 0] > 1400.0  # and it got past it towards the goal
+
+
+class _RouteToPort:
+    """A high-level plan stand-in: a route bending 45 deg to port of the leg (what the demo's plan round an
+    island did when it arrived late), time-stamped from its release."""
+
+    status, usable = "optimal", True
+
+    def __init__(self, release_s: float):
+        self.release_s = release_s
+
+    def summary(self) -> str:
+        return "plan ready (test route)"
+
+    def trajectory_at(self, start_time_s: float):
+        pts = [(300.0, 0.0), (700.0, -400.0), (3000.0, -400.0)]
+        return DesiredTrajectory.from_waypoints(pts, 5.0, start_time_s)
+
+
+CROSSING_PORT_IGNORES = dict(
+    HEAD_ON, name="crossing-port-late-plan", duration_s=240,
+    traffic=[{"name": "O1", "colregs": "crossing-port", "behaviour": "ignore", "north_m": 750, "east_m": -600,
+              "course_deg": 90, "speed_mps": 4, "length_m": 15}])
+
+
+def test_a_plan_arriving_while_standing_on_is_held_until_the_stand_on_is_over():
+    """Rule 17(a)(i)/(c): a high-level plan that arrives (late) while the own ship stands on for a vessel
+    crossing from port must not turn her to port; it is adopted, joined where the boat is, once that is over."""
+    seen: dict = {}
+
+    def inject_plan_at_60_s(core):
+        update = core.colregs.update
+
+        def update_then_plan(own, tracks):
+            out = update(own, tracks)
+            if own.time_s >= 60.0 and "so" not in seen:
+                seen["so"] = out.stand_on_ids()
+                core.on_high_level(HighLevelOutcome(60.0, core._plan_version, _RouteToPort(60.0), None, 50.0))
+            return out
+
+        core.colregs.update = update_then_plan
+
+    log = run(scenario_from_mapping(CROSSING_PORT_IGNORES), progress=False, prepare=inject_plan_at_60_s)
+    texts = [(t, x) for t, _s, x in log.statuses if x.startswith("high level")]
+    assert seen["so"], "the own ship should stand on for O1 when the plan arrives"
+    held = [t for t, x in texts if "plan held" in x]
+    adopted = [t for t, x in texts if "held plan adopted" in x]
+    assert held == [60.0] and adopted and adopted[0] > 100.0, texts
+    during = (log.times_s >= 60.0) & (log.times_s < adopted[0])
+    # the route is 45 deg to port (at 5 m/s it is 280 m west by 100 s): not followed while standing on
+    assert log.own[during, 1].min() > -100.0, log.own[during, 1].min()
+    assert metrics(log)["min_distance_m"] > 50.0
+    assert log.own[-1, 1] < -150.0  # then the plan is followed (it lies 400 m to port)

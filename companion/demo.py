@@ -17,7 +17,6 @@ import dataclasses
 import json
 import math
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -27,7 +26,7 @@ import numpy as np
 import yaml
 
 from companion.config import CONFIG_DIR, ConfigError, read_yaml
-from sitl.mavlink_endpoints import free_local_port
+from sitl.mavlink_endpoints import free_local_port, stop_process
 
 DEFAULT_SCENARIO = CONFIG_DIR / "scenarios" / "demo-harbour.yaml"
 #: Wall-clock limit for the companion to start, plan the mission and engage: the full stack imports casadi and
@@ -398,13 +397,7 @@ def main(args) -> int:
     except RuntimeError as exc:  # the start-up failed: clean up, say why, no report
         failure = str(exc)
     finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGTERM)
-            try:
-                proc.wait(timeout=STOP_GRACE_WALL_S)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+        stop_process(proc, timeout_s=STOP_GRACE_WALL_S)
         end = time.monotonic() + 1.0
         while time.monotonic() < end:
             gcs.pump(sim.time_s)

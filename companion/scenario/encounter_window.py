@@ -7,7 +7,8 @@ scenario 2, the demo's harbour approach) the first seconds are long before most 
 route's own bends (the high-level plan round an island) would count as turns for a vessel met ten minutes
 later. Here each vessel's encounter starts where the COLREGs interpreter would enter its situation, Paper I
 eq. 12: predicted d_CPA below ``d_cpa_m`` and 0 <= t_CPA <= ``t_cpa_s`` (straight lines from the true
-states, eqs. 9-10), and is scored on the run from there on.
+states, eqs. 9-10), in the episode (entry to the exit of eq. 13) that holds the closest approach, and is
+scored on the run from there on.
 """
 
 from __future__ import annotations
@@ -20,17 +21,32 @@ from companion.colregs.cpa import distance_at, time_to_cpa
 from companion.scenario.scoring import Encounter, RunScore, ScoringConfig, score_encounter
 
 
-def encounter_start(own: np.ndarray, target: np.ndarray, *, d_cpa_m: float = 900.0, t_cpa_s: float = 270.0) -> int:
-    """First sample index at which eq. 12's entry criterion holds for ``target`` (T, 4) against ``own``
-    (T, 4) (rows north, east, course, speed); 0 if it never does (the whole run is the encounter)."""
+def encounter_start(own: np.ndarray, target: np.ndarray, *, d_cpa_m: float = 900.0, t_cpa_s: float = 270.0,
+                    d_exit_m: float = 2000.0, t_exit_s: tuple[float, float] = (-20.0, 290.0)) -> int:
+    """Sample index at which the encounter with ``target`` (T, 4) against ``own`` (T, 4) (rows north, east,
+    course, speed) begins: the entry (eq. 12: d_CPA < ``d_cpa_m``, 0 <= t_CPA <= ``t_cpa_s``) of the episode
+    that holds the closest approach, an episode ending at the exit of eq. 13 (d_CPA >= ``d_exit_m`` or t_CPA
+    outside ``t_exit_s``; the thresholds of config/colregs.yaml). An entry that exits again before the
+    closest approach (a transient, e.g. while the own ship manoeuvres for another vessel) does not start it.
+    0 if the criterion never holds (the whole run is the encounter)."""
     own, target = np.asarray(own, dtype=float), np.asarray(target, dtype=float)
     dn, de = target[:, 0] - own[:, 0], target[:, 1] - own[:, 1]
     dvn = target[:, 3] * np.cos(target[:, 2]) - own[:, 3] * np.cos(own[:, 2])
     dve = target[:, 3] * np.sin(target[:, 2]) - own[:, 3] * np.sin(own[:, 2])
     t = time_to_cpa(dn, de, dvn, dve)
     d = distance_at(dn, de, dvn, dve, t)
-    hit = np.flatnonzero((d < d_cpa_m) & (t >= 0.0) & (t <= t_cpa_s))
-    return int(hit[0]) if hit.size else 0
+    entry = (d < d_cpa_m) & (t >= 0.0) & (t <= t_cpa_s)
+    leave = (d >= d_exit_m) | (t < t_exit_s[0]) | (t > t_exit_s[1])
+    k_cpa = int(np.argmin(np.hypot(dn, de)))
+    start, inside, last = None, False, None
+    for k in range(len(t)):  # the state machine of Paper I Fig. 4 reduced to in / out (eqs. 12-13)
+        if not inside and entry[k]:
+            inside, start = True, k
+        elif inside and leave[k]:
+            inside = False
+        if start is not None and k <= k_cpa:
+            last = start  # the episode under way (or last begun) at the closest approach
+    return int(last) if last is not None else 0
 
 
 def score_from_entry(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, cfg: ScoringConfig, *,

@@ -37,3 +37,25 @@ def test_a_planned_bend_long_before_the_encounter_is_not_a_port_turn_for_it():
     later, _ = score_from_entry(t, own, traffic, cfg, names=["port"], encounters=[Encounter.STAND_ON],
                                 earliest_s=400.0)
     assert not later.serious
+
+
+def test_an_entry_that_exits_again_before_the_closest_approach_does_not_start_the_encounter():
+    """Paper I eqs. 12-13: a vessel head-on 300 m to starboard of the own ship's track; the prediction enters
+    (t_CPA <= 270 s) at 130 s, the own ship swings 30 deg to starboard at 150-210 s (a manoeuvre for another
+    vessel) and back, then both vessels nearly stop for 200 s (t_CPA grows past 290 s: exit) and go on
+    (entry again). The encounter is the episode that holds the closest approach: the swing back before it is
+    not a port turn in this head-on."""
+    t = np.arange(0.0, 1001.0, 1.0)
+    slow = (t >= 250) & (t < 450)
+    u_own, u_tg = np.where(slow, 0.5, 6.0), np.where(slow, 0.5, 4.0)
+    course = np.where((t >= 150) & (t < 210), math.radians(30.0), 0.0)
+    vn, ve = u_own * np.cos(course), u_own * np.sin(course)
+    own = np.column_stack([np.cumsum(vn) - vn[0], np.cumsum(ve) - ve[0], course, u_own])
+    target = np.column_stack([4000.0 - (np.cumsum(u_tg) - u_tg[0]), np.full(t.size, 300.0),
+                              np.full(t.size, math.pi), u_tg])
+    k = encounter_start(own, target)
+    assert 450 <= t[k] < 600, t[k]  # the second entry, after the stop; not 130 s
+    assert encounter_start(own, target, t_exit_s=(-20.0, 1e9)) < 150  # without the exit: the first entry
+    cfg = ScoringConfig()
+    score, starts = score_from_entry(t, own, target[None], cfg, names=["ho"], encounters=[Encounter.HEAD_ON])
+    assert starts[0] == t[k] and score.encounters[0].measures.max_port_deg < 1.0

@@ -29,6 +29,7 @@ bcmpc:
   gamma_1: 0.1  # obstacle cost gradient parameter
   sample_time_s: 1.0  # time step of the discretised objective
   period_s: 5.0  # iteration period (0.2 Hz in the papers)
+  max_speed_factor: 1.25  # speed reference at most this x the desired trajectory's speed, unless only faster candidates stay out of collision
   rule17_port_tolerance_rad: 0.0873  # Rule 17(c): port course change allowed while standing on
 
 # Which short-term layer the companion and the scenario runner use (bcmpc | dw).

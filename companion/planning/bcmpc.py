@@ -83,6 +83,9 @@ class BcmpcConfig:
     gamma_1: float = param(0.1, min=0.0, max=1.0, doc="obstacle cost gradient parameter")
     sample_time_s: float = param(1.0, min=0.05, max=10.0, doc="time step of the discretised objective")
     period_s: float = param(5.0, min=0.1, doc="iteration period (0.2 Hz in the papers)")
+    max_speed_factor: float = param(1.25, min=1.0,
+                                    doc="speed reference at most this x the desired trajectory's speed, "
+                                        "unless only faster candidates stay out of collision")
     rule17_port_tolerance_rad: float = param(0.0873, min=0.0, max=1.0,
                                              doc="Rule 17(c): port course change allowed while standing on")
 
@@ -417,6 +420,15 @@ class BranchingCourseMpc:
         collide = np.bincount(ki, weights=inside, minlength=k) > 0
         return avoid, collide
 
+    def speed_cap(self, traj: DesiredTrajectory, time_s: float) -> float:
+        """The highest speed reference: ``max_speed_factor`` x the fastest speed of the desired trajectory
+        over the horizon, and never above U_max,LOS (the paper's saturation of eq. 23)."""
+        ts = np.asarray(traj.times_s)
+        seg_u = np.hypot(np.diff(traj.north_m), np.diff(traj.east_m)) / np.diff(ts)
+        on = (ts[1:] >= time_s) & (ts[:-1] <= time_s + self.config.horizon_s)
+        u_t = float(seg_u[on].max()) if on.any() else float(seg_u[-1])
+        return min(self.config.los_max_speed_mps, self.config.max_speed_factor * u_t)
+
     def port_turns(self, tree: _Tree, course_rad: float) -> np.ndarray:
         """(K,) True for candidates whose desired course goes more than the tolerance to port of
         ``course_rad`` anywhere on the horizon (Rule 17(c))."""
@@ -438,6 +450,9 @@ class BranchingCourseMpc:
         valid = tree.valid
         if not valid.any():  # cannot happen with the zero sample, but never return nothing
             valid = np.ones_like(valid)
+        fast = tree.u_d.max(axis=1) > self.speed_cap(traj, time_s) + 1e-9
+        if (valid & ~fast & ~collide).any():  # catching up with p_d(t) never at any speed (Paper F eq. 23 sat)
+            valid = valid & ~fast
         if self.no_port_turn_from is not None:
             port = self.port_turns(tree, self.no_port_turn_from)
             if (valid & ~port & ~collide).any():  # "if the circumstances of the case admit" (Rule 17(c))

@@ -144,3 +144,17 @@ def test_rule17c_no_port_turn_for_a_crossing_vessel_on_the_port_side():
     assert _min_course(free, times) < -CFG.rule17_port_tolerance_rad  # what Rule 17(c) forbids
     assert _min_course(held, times) >= -CFG.rule17_port_tolerance_rad - 1e-9
     assert not held.all_in_collision and np.isfinite(held.cost[held.chosen])
+
+
+def test_speed_reference_stays_within_the_cap_when_behind_the_path_particle():
+    """300 m behind p_d(t) on a 5 m/s trajectory: the alignment cost asks for speed (9 m/s, the demo 10-11);
+    the chosen plan's speed reference stays at most max_speed_factor x 5 m/s while nothing forces more."""
+    own = VesselState(0.0, -300.0, 0.0, 5.0, 0.0, 0.0, 0.0)
+    planner = BranchingCourseMpc(CFG, MODEL)
+    cap = planner.speed_cap(TRAJ, 0.0)
+    assert cap == pytest.approx(CFG.max_speed_factor * 5.0)
+    res = planner.step(own, [], TRAJ, 0.0)
+    speeds = [res.plan.reference(float(t)).speed_mps for t in np.arange(0.0, 80.0, 1.0)]
+    assert min(speeds) >= 5.0 - 1e-9 and max(speeds) <= cap + 1e-9  # no spike (the coarse samples: 5.0 here)
+    loose = BranchingCourseMpc(BcmpcConfig(max_speed_factor=10.0), MODEL).step(own, [], TRAJ, 0.0)
+    assert max(loose.plan.reference(float(t)).speed_mps for t in np.arange(0.0, 80.0, 1.0)) > cap  # the spike

@@ -612,6 +612,8 @@ class AutonomyCore:
         t0 = time.perf_counter()
         try:
             self.short_term.previous = self._plan  # continue from the plan the controller follows
+            if hasattr(self.short_term, "speed_reference_of"):  # the speed cap from the route, not a catch-up
+                self.short_term.speed_reference_of = self._nominal
             res = self.short_term.step(at_time(own, release), tracks, traj, release)
         except Exception as exc:  # reported on the loop thread; the controller follows the leg
             return ShortTermOutcome(release, None, None, f"{type(exc).__name__}: {exc}", time.perf_counter() - t0)

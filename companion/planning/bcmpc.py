@@ -216,6 +216,9 @@ class BranchingCourseMpc:
         #: a crossing with a vessel on her port side; candidates turning to port of it are then dropped
         #: whenever a candidate that does not stays out of every collision region
         self.no_port_turn_from: float | None = None
+        #: the trajectory whose speed bounds the speed reference (the core sets its nominal one: the mission or
+        #: high-level plan, so a mid-level plan catching up at speed is not a licence); None: the one followed
+        self.speed_reference_of: DesiredTrajectory | None = None
         self._envelope = SteadyStateEnvelope.of(model)
         self._cache: dict = {}
         self._los = LosGains(config.lookahead_m, config.along_track_gain, config.los_max_speed_mps,
@@ -422,7 +425,8 @@ class BranchingCourseMpc:
 
     def speed_cap(self, traj: DesiredTrajectory, time_s: float) -> float:
         """The highest speed reference: ``max_speed_factor`` x the fastest speed of the desired trajectory
-        over the horizon, and never above U_max,LOS (the paper's saturation of eq. 23)."""
+        (or of :attr:`speed_reference_of` when set) over the horizon, never above U_max,LOS (eq. 23's sat)."""
+        traj = self.speed_reference_of if self.speed_reference_of is not None else traj
         ts = np.asarray(traj.times_s)
         seg_u = np.hypot(np.diff(traj.north_m), np.diff(traj.east_m)) / np.diff(ts)
         on = (ts[1:] >= time_s) & (ts[:-1] <= time_s + self.config.horizon_s)

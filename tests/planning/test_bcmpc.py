@@ -158,3 +158,13 @@ def test_speed_reference_stays_within_the_cap_when_behind_the_path_particle():
     assert min(speeds) >= 5.0 - 1e-9 and max(speeds) <= cap + 1e-9  # no spike (the coarse samples: 5.0 here)
     loose = BranchingCourseMpc(BcmpcConfig(max_speed_factor=10.0), MODEL).step(own, [], TRAJ, 0.0)
     assert max(loose.plan.reference(float(t)).speed_mps for t in np.arange(0.0, 80.0, 1.0)) > cap  # the spike
+
+
+def test_speed_cap_follows_the_nominal_route_not_a_fast_plan_to_catch_up():
+    fast = DesiredTrajectory.from_waypoints([(0, 0), (5000, 0)], 12.0)  # a mid-level plan catching up
+    planner = BranchingCourseMpc(CFG, MODEL)
+    assert planner.speed_cap(fast, 0.0) == pytest.approx(CFG.max_speed_factor * 12.0)
+    planner.speed_reference_of = TRAJ  # the nominal route at 5 m/s
+    assert planner.speed_cap(fast, 0.0) == pytest.approx(CFG.max_speed_factor * 5.0)
+    res = planner.step(VesselState(0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0), [], fast, 0.0)
+    assert max(res.plan.reference(float(t)).speed_mps for t in np.arange(0.0, 80.0)) <= 6.25 + 1e-9

@@ -65,6 +65,8 @@ class BcmpcConfig:
     along_track_gain: float = param(0.005, min=0.0, doc="gamma_s, 1/s (Paper F)")
     los_max_speed_mps: float = param(17.5, min=0.1, doc="U_max,LOS in eq. 23")
     los_epsilon: float = param(0.05, min=1e-6, max=1.0, doc="epsilon in eq. 23")
+    los_speed_course: str = param("los", choices=("los", "vessel"),
+                                  doc="course in eq. 23's cos: los = chi_d,LOS (bounded), vessel = Paper F")
     guidance_sample: str = param("separate", choices=("separate", "replace"),
                                  doc="separate: Paper I zero fix + extra sample; replace: Papers F/H")
     restrict_window: bool = param(True, doc="shrink the acceleration window to feasible steady states first")
@@ -81,6 +83,11 @@ class BcmpcConfig:
     gamma_1: float = param(0.1, min=0.0, max=1.0, doc="obstacle cost gradient parameter")
     sample_time_s: float = param(1.0, min=0.05, max=10.0, doc="time step of the discretised objective")
     period_s: float = param(5.0, min=0.1, doc="iteration period (0.2 Hz in the papers)")
+    max_speed_factor: float = param(1.25, min=1.0,
+                                    doc="speed reference at most this x the desired trajectory's speed, "
+                                        "unless only faster candidates stay out of collision")
+    rule17_port_tolerance_rad: float = param(0.0873, min=0.0, max=1.0,
+                                             doc="Rule 17(c): port course change allowed while standing on")
 
     def __post_init__(self):
         n = len(self.step_times_s)
@@ -226,10 +233,17 @@ class BranchingCourseMpc:
         self.model = model
         self.grid = grid
         self.previous: MotionPlan | None = None
+        #: Rule 17(c): set (to the course the own ship stands on with, rad) while she is the stand-on vessel in
+        #: a crossing with a vessel on her port side; candidates turning to port of it are then dropped
+        #: whenever a candidate that does not stays out of every collision region
+        self.no_port_turn_from: float | None = None
+        #: the trajectory whose speed bounds the speed reference (the core sets its nominal one: the mission or
+        #: high-level plan, so a mid-level plan catching up at speed is not a licence); None: the one followed
+        self.speed_reference_of: DesiredTrajectory | None = None
         self._envelope = SteadyStateEnvelope.of(model)
         self._cache: dict = {}
         self._los = LosGains(config.lookahead_m, config.along_track_gain, config.los_max_speed_mps,
-                             config.los_epsilon)
+                             config.los_epsilon, config.los_speed_course)
 
     def reset(self) -> None:
         self.previous = None
@@ -448,6 +462,21 @@ class BranchingCourseMpc:
         collide = np.bincount(ki, weights=inside, minlength=k) > 0
         return avoid, collide
 
+    def speed_cap(self, traj: DesiredTrajectory, time_s: float) -> float:
+        """The highest speed reference: ``max_speed_factor`` x the fastest speed of the desired trajectory
+        (or of :attr:`speed_reference_of` when set) over the horizon, never above U_max,LOS (eq. 23's sat)."""
+        traj = self.speed_reference_of if self.speed_reference_of is not None else traj
+        ts = np.asarray(traj.times_s)
+        seg_u = np.hypot(np.diff(traj.north_m), np.diff(traj.east_m)) / np.diff(ts)
+        on = (ts[1:] >= time_s) & (ts[:-1] <= time_s + self.config.horizon_s)
+        u_t = float(seg_u[on].max()) if on.any() else float(seg_u[-1])
+        return min(self.config.los_max_speed_mps, self.config.max_speed_factor * u_t)
+
+    def port_turns(self, tree: _Tree, course_rad: float) -> np.ndarray:
+        """(K,) True for candidates whose desired course goes more than the tolerance to port of
+        ``course_rad`` anywhere on the horizon (Rule 17(c))."""
+        return (wrap_pi(tree.chi_d - course_rad) < -self.config.rule17_port_tolerance_rad).any(axis=1)
+
     # -- iteration ----------------------------------------------------------
     def step(self, own: VesselState, tracks, traj: DesiredTrajectory, time_s: float) -> BcmpcResult:
         """One BC-MPC iteration at ``time_s``: returns the chosen plan (eq. 26 / Paper H eq. 3)."""
@@ -470,6 +499,13 @@ class BranchingCourseMpc:
         valid = tree.valid
         if not valid.any():  # cannot happen with the zero sample, but never return nothing
             valid = np.ones_like(valid)
+        fast = tree.u_d.max(axis=1) > self.speed_cap(traj, time_s) + 1e-9
+        if (valid & ~fast & ~collide).any():  # catching up with p_d(t) never at any speed (Paper F eq. 23 sat)
+            valid = valid & ~fast
+        if self.no_port_turn_from is not None:
+            port = self.port_turns(tree, self.no_port_turn_from)
+            if (valid & ~port & ~collide).any():  # "if the circumstances of the case admit" (Rule 17(c))
+                valid = valid & ~port
         masked = np.where(valid, cost, np.inf)
         chosen = int(np.argmin(masked))
         p = tree.params[chosen]

@@ -24,6 +24,13 @@ colregs:
   cpa_epsilon_m2ps2: 1.0e-6
   min_relative_speed_mps: 0.01
   min_target_speed_mps: 0.25
+  # Not in the paper (our choice, issue 14): Rule 14(c) doubt. A radar track's course is noisy at first; the
+  # head-on course test |alpha| >= 180 - theta_1 is widened by course_doubt_sigmas standard deviations of the
+  # track's course (from its velocity covariance), at most course_doubt_max_deg, so a near-reciprocal vessel
+  # whose course is not yet known is assumed head-on. Tracks without covariance (truth, AIS without one) get
+  # no widening. 0.0 = the paper's crisp test.
+  course_doubt_sigmas: 1.0
+  course_doubt_max_deg: 22.5
   # Not in the paper (our choice): the exit criterion must hold over this long before a state is left,
   # so one noisy track estimate does not end a situation. With radar-like course noise (+-20 deg) the
   # paper's machine (0.0) chatters in crossings, because the t_CPA exit margin is only 20 s (270 -> 290 s);

@@ -75,18 +75,33 @@ class Mover:
 
 @dataclass(frozen=True)
 class RadarNoise:
-    """Track noise like Paper F's radar tracks: course error uniform in +-course_deg, position sigma."""
+    """Track noise like Paper F's radar tracks: course error uniform in +-course_deg, position sigma.
+
+    ``with_covariance``: the tracks carry the covariance a consistent tracker would report for that
+    noise (position sigma^2; velocity isotropic with sigma U * course_deg / sqrt(3), the uniform
+    error's standard deviation), so the interpreter's Rule 14(c) course doubt is exercised.
+    """
 
     course_deg: float = 20.0
     position_sigma_m: float = 6.86
+    with_covariance: bool = False
 
     def apply(self, tr: Track, rng: np.random.Generator) -> Track:
         dchi = math.radians(rng.uniform(-self.course_deg, self.course_deg))
         c, s = math.cos(dchi), math.sin(dchi)
         vn, ve = c * tr.v_north_mps - s * tr.v_east_mps, s * tr.v_north_mps + c * tr.v_east_mps
         dn, de = rng.normal(0.0, self.position_sigma_m, 2)
+        cov = None
+        if self.with_covariance:
+            cov = track_covariance(self.position_sigma_m, tr.speed_mps * math.radians(self.course_deg) / math.sqrt(3.0))
         return Track(track_id=tr.track_id, time_s=tr.time_s, north_m=tr.north_m + dn, east_m=tr.east_m + de,
-                     v_north_mps=vn, v_east_mps=ve, mmsi=tr.mmsi, source="radar")
+                     v_north_mps=vn, v_east_mps=ve, mmsi=tr.mmsi, source="radar", covariance=cov)
+
+
+def track_covariance(position_sigma_m: float, velocity_sigma_mps: float) -> tuple[tuple[float, ...], ...]:
+    """A diagonal [n, e, v_n, v_e] covariance (companion.state.Track.covariance)."""
+    p, v = position_sigma_m ** 2, velocity_sigma_mps ** 2
+    return ((p, 0.0, 0.0, 0.0), (0.0, p, 0.0, 0.0), (0.0, 0.0, v, 0.0), (0.0, 0.0, 0.0, v))
 
 
 def run_encounter(interp: ColregsInterpreter, own: Mover, targets: Sequence[Mover], *, duration_s: float,

@@ -102,12 +102,16 @@ _DUTY_OF = np.array([Duty.NONE, Duty.GIVE_WAY, Duty.HEAD_ON, Duty.GIVE_WAY, Duty
                     dtype=np.int8)
 
 
-def rule_situation(beta_rad, alpha_rad, t_cpa_s, theta_rad: tuple[float, float, float], aspect_rad=None):
+def rule_situation(beta_rad, alpha_rad, t_cpa_s, theta_rad: tuple[float, float, float], aspect_rad=None,
+                   course_doubt_rad=None):
     """(G_i, duty, own ship overtakes) by Rules 13-15 in the module docstring's order; vectorised.
 
     ``overtakes`` is True where own ship is the overtaking vessel (read it for OT). Approaching means
     0 <= t_CPA < inf (Paper I's G_SF/X split; inf: no relative motion). ``aspect_rad`` may be passed
-    when already computed (:func:`aspect_angle` of the same beta, alpha).
+    when already computed (:func:`aspect_angle` of the same beta, alpha). ``course_doubt_rad`` (>= 0,
+    per target; None: 0) widens the reciprocal-course test by how uncertain the target's course is:
+    Rule 14(c), "when a vessel is in any doubt as to whether such a situation exists she shall assume
+    that it does exist" (|alpha| >= 180 deg - theta_1 - doubt).
     """
     th1, th2, th3 = theta_rad
     beta, alpha = wrap(beta_rad), wrap(alpha_rad)
@@ -116,7 +120,8 @@ def rule_situation(beta_rad, alpha_rad, t_cpa_s, theta_rad: tuple[float, float, 
     abs_b, abs_a = np.abs(beta), np.abs(aspect)
     we_overtake = abs_a >= th3                     # Rule 13(b), from the target's heading
     overtaking = we_overtake | (abs_b >= th3)      # ... or she overtakes, from own heading
-    head_on = (np.abs(alpha) >= math.pi - th1) & (abs_b < th2) & (abs_a < th2)  # Rule 14
+    doubt = 0.0 if course_doubt_rad is None else np.asarray(course_doubt_rad, dtype=float)
+    head_on = (np.abs(alpha) >= math.pi - th1 - doubt) & (abs_b < th2) & (abs_a < th2)  # Rule 14, 14(c)
     # Rule 15: our view (target on our starboard side) unless the views conflict and hers is the clearer one
     give_way = np.where(np.abs(np.sin(beta)) >= np.abs(np.sin(aspect)), beta > 0.0, aspect < 0.0)
     g = np.where(overtaking, Situation.OT,

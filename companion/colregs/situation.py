@@ -68,6 +68,35 @@ class Geometry:
     overtakes: np.ndarray
     bearing_sector: np.ndarray
     course_sector: np.ndarray
+    course_sd_rad: np.ndarray
+
+
+def course_sd_rad(targets: Sequence[TargetKinematics], min_speed_mps: float) -> np.ndarray:
+    """Standard deviation of each target's course over ground (rad), linearised from the velocity block
+    of its [n, e, v_n, v_e] covariance: var = (v_e^2 P_nn - 2 v_n v_e P_ne + v_n^2 P_ee) / U^4.
+
+    0 for a target without covariance (ground truth) or below ``min_speed_mps`` (its course is own
+    course then); pi (no course knowledge) for a covariance that is non-finite, negative or malformed,
+    so doubt counts against the boat, never for it.
+    """
+    out = np.zeros(len(targets))
+    for i, tr in enumerate(targets):
+        cov = getattr(tr, "covariance", None)
+        if cov is None:
+            continue
+        vn, ve = float(tr.v_north_mps), float(tr.v_east_mps)
+        u2 = vn * vn + ve * ve
+        if u2 < min_speed_mps * min_speed_mps:
+            continue
+        try:
+            p = np.asarray(cov, dtype=float)[2:4, 2:4]
+            var = (ve * ve * p[0, 0] - 2.0 * vn * ve * p[0, 1] + vn * vn * p[1, 1]) / (u2 * u2)
+        except (ValueError, IndexError, TypeError):
+            var = math.nan
+        ok = p.shape == (2, 2) and np.all(np.isfinite(p)) and p[0, 0] >= 0.0 and p[1, 1] >= 0.0 and var >= 0.0 \
+            if math.isfinite(var) else False
+        out[i] = math.sqrt(var) if ok else math.pi
+    return out
 
 
 def own_course(own: OwnKinematics, config: ColregsConfig) -> float:
@@ -98,11 +127,14 @@ def evaluate(own: OwnKinematics, targets: Sequence[TargetKinematics], config: Co
     alpha = relative_course(chi, target_course)
     theta = config.theta_rad()
     aspect = aspect_angle(beta, alpha)
-    g, duty, overtakes = rule_situation(beta, alpha, res.t_cpa_s, theta, aspect)
+    sd = course_sd_rad(targets, config.min_target_speed_mps)
+    doubt = np.minimum(config.course_doubt_sigmas * sd, math.radians(config.course_doubt_max_deg))
+    g, duty, overtakes = rule_situation(beta, alpha, res.t_cpa_s, theta, aspect, doubt)
     return Geometry(range_m=res.range_m, d_cpa_m=res.d_cpa_m, t_cpa_s=res.t_cpa_s, t_crit_s=res.t_crit_s,
                     bearing_rad=beta, aspect_rad=aspect, relative_course_rad=alpha,
                     speed_mps=speed, situation=g, duty=duty, overtakes=overtakes,
-                    bearing_sector=bearing_sector(beta, theta), course_sector=course_sector(alpha, theta))
+                    bearing_sector=bearing_sector(beta, theta), course_sector=course_sector(alpha, theta),
+                    course_sd_rad=sd)
 
 
 @dataclass(frozen=True)

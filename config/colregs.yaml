@@ -29,8 +29,8 @@ colregs:
   # track's course (from its velocity covariance), at most course_doubt_max_deg, so a near-reciprocal vessel
   # whose course is not yet known is assumed head-on. Tracks without covariance (truth, AIS without one) get
   # no widening. 0.0 = the paper's crisp test.
-  course_doubt_sigmas: 1.0
-  course_doubt_max_deg: 22.5
+  course_doubt_sigmas: 2.0
+  course_doubt_max_deg: 45.0
   # Not in the paper (our choice): the exit criterion must hold over this long before a state is left,
   # so one noisy track estimate does not end a situation. With radar-like course noise (+-20 deg) the
   # paper's machine (0.0) chatters in crossings, because the t_CPA exit margin is only 20 s (270 -> 290 s);

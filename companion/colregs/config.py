@@ -73,10 +73,10 @@ class ColregsConfig:
     min_relative_speed_mps: float = param(0.01, min=0.0, doc="relative speed below which t_CPA = inf")
     min_target_speed_mps: float = param(0.25, min=0.0, doc="below this a target's course is undefined and "
                                         "taken as own course (a stopped vessel is overtaken)")
-    course_doubt_sigmas: float = param(1.0, min=0.0, doc="Rule 14(c) doubt: the head-on course test is widened by "
+    course_doubt_sigmas: float = param(2.0, min=0.0, doc="Rule 14(c) doubt: the head-on course test is widened by "
                                        "this many standard deviations of the track's course (from its velocity "
                                        "covariance; not in the paper: 0 = the paper's crisp test)")
-    course_doubt_max_deg: float = param(22.5, min=0.0, max=90.0, doc="cap on that widening (deg): at most "
+    course_doubt_max_deg: float = param(45.0, min=0.0, max=90.0, doc="cap on that widening (deg): at most "
                                         "this much beyond theta_1 is read as head-on")
     exit_confirm_s: float = param(10.0, min=0.0, doc="exit criterion must hold this long before leaving a "
                                   "state (not in the paper: our anti-chattering choice; 0 = the paper's machine)")

@@ -49,13 +49,13 @@ def test_head_on_from_a_noisy_first_track_is_head_on(error_deg):
     assert crisp == ["SO" if error_deg < 0 else "GW"]
 
 
-@pytest.mark.parametrize(("course_deg", "label"), [(-120.0, "GW"), (120.0, "SO"), (-140.0, "GW"), (140.0, "SO")])
+@pytest.mark.parametrize(("course_deg", "label"), [(-105.0, "GW"), (105.0, "SO"), (-140.0, "GW"), (140.0, "SO")])
 def test_a_crossing_whose_course_is_known_keeps_its_label(course_deg, label):
-    """Doubt is capped (45 deg from reciprocal at most) and shrinks with the covariance: an early 25 deg
-    sigma on a 120 deg crossing, or a 2 deg sigma on a 140 deg one, leaves GW / SO."""
+    """Doubt is capped (67.5 deg from reciprocal at most) and shrinks with the covariance: an early 25 deg
+    sigma on a 105 deg crossing, or a 2 deg sigma on a 140 deg one, leaves GW / SO."""
     chi = math.radians(course_deg)  # placed to meet own ship at t = 200 s (inside the entry window at once)
     target = Mover(OWN.speed_mps * 200.0 - 5.0 * math.cos(chi) * 200.0, -5.0 * math.sin(chi) * 200.0, course_deg, 5.0)
-    sigma = 25.0 if abs(course_deg) == 120.0 else 2.0
+    sigma = 25.0 if abs(course_deg) == 105.0 else 2.0
     updates = _settling_run(target, 0.0, ColregsConfig(), sigma_early_deg=sigma, duration_s=150.0)
     assert label_sequence(updates) == [label]
 

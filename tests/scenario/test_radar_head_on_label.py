@@ -7,15 +7,19 @@ the interpreter latch SO for the whole encounter before the Rule 14(c) course do
 
 import dataclasses
 
+import pytest
+
 from companion.config import CONFIG_DIR
 from companion.scenario.format import load_scenario
 from companion.scenario.runner import run
 
 
-def test_radar_head_on_is_head_on_from_the_first_track():
+@pytest.mark.parametrize("layers", ["short", "mid"])
+def test_radar_head_on_is_head_on_from_the_first_track(layers):
+    """short: first track 30 deg off (sigma 14 deg); mid (other random draws): 57 deg off (sigma 28 deg)."""
     sc = load_scenario(CONFIG_DIR / "scenarios" / "paper-f-exp1-head-on.yaml")
     assert sc.sensors.mode == "radar"
-    log = run(dataclasses.replace(sc, duration_s=60.0), progress=False)
+    log = run(dataclasses.replace(sc, duration_s=60.0, layers=layers), progress=False)
     labels = [row[0] for row in log.vessel_labels]
     tracked = [x for x in labels if x != "-"]
     assert len(tracked) > 40  # tracked for most of the minute

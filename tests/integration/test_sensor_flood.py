@@ -131,8 +131,9 @@ def test_an_ais_flood_twin_mmsi_and_future_radar_scans_do_not_take_the_boat_or_t
     assert len(flood_texts) <= 40, flood_texts  # rate-limited: not one per target or datagram (issue: 1400)
     joined = "".join(flood_texts)  # 50-character chunks of longer texts
     assert f"MMSI {TWIN_MMSI}" in joined and "time stamp" in joined, flood_texts
-    # the flood is more than this loaded machine decodes in the 10 ms tick budget: the excess is shed, counted
-    assert counts["ais_nmea"] > 5000 and counts["nmea_dropped"] > 0, counts
+    # decoded, or (on a machine that cannot decode it in the 10 ms tick budget) shed and counted: how much is
+    # shed depends on the machine, so it is not asserted here (the accounting: tests/sensors/test_intake.py)
+    assert counts["ais_nmea"] > 5000, counts
     assert counts["radar_rejected_time"] >= 0.9 * DURATION_S * 2
     cap = pipeline.core.tracking_cfg.limits.max_ais_targets
     ais_tracks = [t for t in tracks if t.source == "ais"]

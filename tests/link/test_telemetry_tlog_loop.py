@@ -150,7 +150,7 @@ def test_plausibility_bounds_from_the_vessel_model():
 
 def test_tlog_replays_with_mavutil_both_directions(tmp_path):
     path = tmp_path / "x.tlog"
-    clock = iter([1000.0, 1000.5, 1001.0]).__next__
+    clock = iter([1000.0, 1000.0, 1000.5, 1001.0]).__next__  # the opening (for age rotation), then one per frame
     with TlogWriter(path, wall_clock=clock) as w:
         out = identity(1, 191, w)  # outgoing frames written straight to the tlog, as the link does
         out.heartbeat_send(18, 8, 0, 0, 4)

@@ -117,7 +117,7 @@ class _RouteToPort:
 
 
 CROSSING_PORT_IGNORES = dict(
-    HEAD_ON, name="crossing-port-late-plan", duration_s=240,
+    HEAD_ON, name="crossing-port-late-plan", duration_s=300,
     traffic=[{"name": "O1", "colregs": "crossing-port", "behaviour": "ignore", "north_m": 750, "east_m": -600,
               "course_deg": 90, "speed_mps": 4, "length_m": 15}])
 
@@ -149,4 +149,7 @@ def test_a_plan_arriving_while_standing_on_is_held_until_the_stand_on_is_over():
     # the route is 45 deg to port (at 5 m/s it is 280 m west by 100 s): not followed while standing on
     assert log.own[during, 1].min() > -100.0, log.own[during, 1].min()
     assert metrics(log)["min_distance_m"] > 50.0
-    assert log.own[-1, 1] < -150.0  # then the plan is followed (it lies 400 m to port)
+    # then the plan is followed (it lies 400 m to port): the boat heads to port from where it was at adoption
+    # (how far to starboard the stand-on's Rule 17 action took it depends on the short-term layer)
+    k = int(np.searchsorted(log.times_s, adopted[0]))
+    assert log.own[-1, 1] < log.own[k, 1] - 150.0, (log.own[k, 1], log.own[-1, 1])

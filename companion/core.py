@@ -289,6 +289,7 @@ class AutonomyCore:
         self._high_time_s = 0.0
         self._high_held: str | None = None  # why a new high-level plan waits (stand-on), None: adopted
         self._port_stand_on_course: float | None = None  # Rule 17(c): no port turn from it (None: free)
+        self._port_so_ids: set = set()  # tracks stood on for that crossed from port (Rule 17(c))
         self.mid = None
         if cfg.layers in ("mid", "full"):  # its own interpreter, evaluated at the mid level's instants (Paper I)
             mid_cfg = load_mid_level_config(config_dir / cfg.mid_level_file)
@@ -564,9 +565,12 @@ class AutonomyCore:
 
     def _rule17_port(self, update: ColregsUpdate, own: VesselState) -> None:
         """Rule 17(c) for the short-term layer: while the own ship stands on (SO) for a vessel crossing
-        from her port side she must not turn to port; the course she stood on with is the reference."""
-        port_so = any(s.label is Situation.SO and s.bearing_rad < 0.0 for s in update.situations.values())
-        if not port_so:
+        from her port side she must not turn to port; the course she stood on with is the reference.
+        A vessel is "on her port side" as the crossing began: the duty lasts while the SO label does, also
+        once the give-way vessel has crossed the bow (a port turn then would head for her track astern)."""
+        so = {k: s for k, s in update.situations.items() if s.label is Situation.SO}
+        self._port_so_ids = {k for k, s in so.items() if k in self._port_so_ids or s.bearing_rad < 0.0}
+        if not self._port_so_ids:
             self._port_stand_on_course = None
         elif self._port_stand_on_course is None:
             self._port_stand_on_course = own.cog_rad

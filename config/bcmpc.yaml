@@ -13,7 +13,7 @@ bcmpc:
   along_track_gain: 0.005  # gamma_s, 1/s (Paper F)
   los_max_speed_mps: 17.5  # U_max,LOS in eq. 23
   los_epsilon: 0.05  # epsilon in eq. 23
-  los_speed_course: "los"  # course in eq. 23's cos: los = chi_d,LOS (bounded), vessel = Paper F
+  los_speed_course: "vessel"  # course in eq. 23's cos: vessel = Paper F (the speed cap max_speed_factor bounds the catch-up), los = chi_d,LOS
   guidance_sample: "separate"  # separate: Paper I zero fix + extra sample; replace: Papers F/H
   restrict_window: true  # shrink the acceleration window to feasible steady states first
   w_align: 1.5  # w_al (Paper H)
@@ -30,7 +30,7 @@ bcmpc:
   sample_time_s: 1.0  # time step of the discretised objective
   period_s: 5.0  # iteration period (0.2 Hz in the papers)
   max_speed_factor: 1.25  # speed reference at most this x the desired trajectory's speed, unless only faster candidates stay out of collision
-  rule17_port_tolerance_rad: 0.0873  # Rule 17(c): port course change allowed while standing on
+  rule17_port_tolerance_rad: 0.03  # Rule 17(c): port change of the desired course allowed while standing on (the course overshoots a step by ~5 deg, the score's deadband)
 
 # Which short-term layer the companion and the scenario runner use (bcmpc | dw).
 short_term:

@@ -166,9 +166,9 @@ def _free_index(log: RunLog) -> int:
     return int(np.argmax(free))
 
 
-STAND_ON_FINDING = ("finding (issue 14): the BC-MPC acts at 590 m / ~80 s before the CPA (speed -34 %, then +50 % "
-                    "and 44 deg to starboard), before Rule 17(a)(ii)/(b) applies in the score's reading "
-                    "(60 s / 450 m); the mid level holds SO")
+STAND_ON_FINDING = ("finding (issue 14): the BC-MPC acts at 584 m / ~104 s before the CPA (speed -54 %, then "
+                    "10 deg to starboard; before the merge of the speed cap: 590 m / ~80 s, -34 %, +50 % and 44 deg), "
+                    "before Rule 17(a)(ii)/(b) applies in the score's reading (60 s / 450 m); the mid level holds SO")
 
 
 @pytest.mark.xfail(strict=True, reason=STAND_ON_FINDING)

@@ -103,7 +103,7 @@ def test_a_campaign_killed_half_way_resumes_to_the_same_table(pool_store, campai
         proc.wait()
     with Store(store) as s:
         interrupted = len(s.done_keys())
-        assert 1 <= interrupted < 4
+        assert interrupted in (1, 2, 3), f"killed half way: {interrupted} of 4 runs stored"  # a precondition of the resume
         tasks = _tasks(campaign_file, tmp_path)
         s.add_tasks(tasks)
         resumed = run_tasks(tasks, s, workers=1, progress=False)

@@ -216,9 +216,11 @@ def test_second_call_is_warm_started_and_continues(planner):
     assert third.ok and third.homotopy_steps == 5
 
 
-def test_iteration_cap_returns_the_iterate(planner):
-    # a homotopy step capped at max_iter stops there and hands back its iterate (not a success)
-    pl = _fresh(planner)
+def test_iteration_cap_returns_the_iterate(envelope):
+    # a homotopy step capped at max_iter stops there and hands back its iterate (not a success); the cap
+    # (a per-iteration callback) is built only when max_iter_step is below max_iter
+    pl = MidLevelPlanner(dataclasses.replace(CFG, solver=dataclasses.replace(CFG.solver, max_iter_step=40)),
+                         envelope)
     nlp = pl.nlp_for(0)
     eta0 = np.zeros(3)
     p_ref = np.column_stack([100.0 * np.arange(1, CFG.n_steps + 1), np.full(CFG.n_steps, 300.0)])
@@ -233,6 +235,8 @@ def test_iteration_cap_returns_the_iterate(planner):
     assert np.all(np.isfinite(capped.x)) and not np.allclose(capped.x, x0)  # it moved towards the track
     full = nlp.solve(inp, math.inf, x0)
     assert full.success and full.iterations > 2
+    with pytest.raises(ValueError, match="without an iteration cap"):  # the default build has none
+        _fresh(MidLevelPlanner(CFG, envelope)).nlp_for(0).solve(inp, math.inf, x0, max_iter=2)
 
 
 # ---------------------------------------------------------------- failures are reported fallbacks

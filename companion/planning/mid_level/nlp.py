@@ -22,6 +22,7 @@ between calls, so the expression graph and IPOPT's structures are built once.
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 
@@ -30,7 +31,10 @@ import numpy as np
 
 from companion.model.steady_state import SteadyStateEnvelope
 from companion.planning.mid_level import terms
+from companion.planning.mid_level.codegen import cache_dir, compiled_solver
 from companion.planning.mid_level.config import MidLevelConfig
+
+log = logging.getLogger(__name__)
 
 #: Parameters per moving slot: n0, e0, v_n, v_e, cos(chi), sin(chi), constrained, head-on, give-way.
 MOVING_PARAMS = 9
@@ -217,12 +221,24 @@ class MidLevelNlp:
                 "ipopt.acceptable_tol": so.acceptable_tol, "ipopt.linear_solver": so.linear_solver,
                 "ipopt.max_wall_time": so.timeout_s, "ipopt.hessian_approximation": so.hessian,
                 "ipopt.mu_init": so.mu_init, "ipopt.nlp_scaling_method": so.nlp_scaling}
-        self._cap = _IterationCap(self.nx, self.ng, self.np_)
-        opts["iteration_callback"] = self._cap
+        # the per-iteration Python callback costs ~5 % CPU (IPOPT's CheckConvergence): only when a cap is set
+        self._cap = _IterationCap(self.nx, self.ng, self.np_) if so.max_iter_step < so.max_iter else None
+        if self._cap is not None:
+            opts["iteration_callback"] = self._cap
         if so.warm_start:
             opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-6,
                          "ipopt.warm_start_mult_bound_push": 1e-6})
         self.solver = ca.nlpsol("mid_level", "ipopt", {"x": x, "p": p, "f": cost, "g": g_all}, opts)
+        self.codegen_note = "interpreted (solver.codegen off)"
+        if so.codegen:  # the same problem over its compiled C code, cached on disk (codegen.py)
+            built = compiled_solver(self.solver, opts, cache_dir(so.codegen_dir), so.codegen_flags,
+                                    so.codegen_timeout_s)
+            self.codegen_note = built.note
+            if built.solver is None:
+                log.warning("mid-level NLP (%d moving, %d static slots): %s", m_max, d_max, built.note)
+            else:
+                self.solver = built.solver
+                log.info("mid-level NLP (%d moving, %d static slots): compiled, %s", m_max, d_max, built.note)
         # variable bounds
         lbx = np.full(self.nx, -math.inf)
         ubx = np.full(self.nx, math.inf)
@@ -304,7 +320,10 @@ class MidLevelNlp:
                 "lbg": lbg, "ubg": ubg}
         if lam_x0 is not None and lam_g0 is not None:
             args.update(lam_x0=lam_x0, lam_g0=lam_g0)
-        self._cap.count, self._cap.limit = 0, math.inf if max_iter is None else max_iter
+        if self._cap is not None:
+            self._cap.count, self._cap.limit = 0, math.inf if max_iter is None else max_iter
+        elif max_iter is not None:
+            raise ValueError("this NLP was built without an iteration cap (solver.max_iter_step >= max_iter)")
         res = self.solver(**args)
         st = self.solver.stats()
         status = str(st.get("return_status", "unknown"))

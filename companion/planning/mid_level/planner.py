@@ -327,7 +327,8 @@ class MidLevelPlanner:
         sol = None
         for i, k_xi in enumerate(steps):
             last = i == len(steps) - 1
-            sol = nlp.solve(inp, k_xi, x, lam_x, lam_g, max_iter=None if last else cfg.solver.max_iter_step)
+            capped = not last and cfg.solver.max_iter_step < cfg.solver.max_iter
+            sol = nlp.solve(inp, k_xi, x, lam_x, lam_g, max_iter=cfg.solver.max_iter_step if capped else None)
             iters.append(sol.iterations)
             stats.append(sol.status)
             total += sol.solve_s

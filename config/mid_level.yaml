@@ -53,3 +53,7 @@ mid_level:
     acceptable_tol: 1.0e-3
     timeout_s: 2.0
     accept_acceptable: true
+    codegen: false          # compiled NLP (generated C + cc, cached): measured no faster, 30-70 s CPU to build a bucket
+    codegen_flags: "-O1"
+    codegen_dir: ""         # empty: $XDG_CACHE_HOME/companion/mid_level (default ~/.cache/...)
+    codegen_timeout_s: 900.0

@@ -37,6 +37,11 @@ class SolverOptions:
                              doc="budget per call (all homotopy steps); a call over it is a reported timeout "
                                  "(our choice; Paper I max was 2.1 s)")
     accept_acceptable: bool = param(True, doc="accept IPOPT 'Solved_To_Acceptable_Level' as a solution")
+    codegen: bool = param(False, doc="generate the NLP's C code, compile it with the system cc and load it "
+                          "(cached on disk; measured: no faster here, see docs/mid-level.md)")
+    codegen_flags: str = param("-O1", doc="C compiler flags of the generated NLP")
+    codegen_dir: str = param("", doc="cache folder of the compiled NLPs (empty: $XDG_CACHE_HOME/companion/mid_level)")
+    codegen_timeout_s: float = param(900.0, min=1.0, doc="compile time limit; over it the interpreted NLP is used")
 
 
 @dataclass(frozen=True)

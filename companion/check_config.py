@@ -42,6 +42,7 @@ SCHEMAS: tuple[tuple[str, str | None, str], ...] = (
     ("bcmpc", "bcmpc", "companion.planning.bcmpc:BcmpcConfig"),
     ("dynamic_window", "dynamic_window", "companion.planning.dynamic_window:DwConfig"),
     ("colregs", "colregs", "companion.colregs.config:ColregsConfig"),
+    ("colregs", "stand_on", "companion.planning.stand_on:StandOnConfig"),
     ("tracking", "tracking", "companion.tracking.config:TrackingConfig"),
     ("sensors", "inputs", "companion.sensors.readers:SensorInputConfig"),
     ("sensors", "radar_sim", "sitl.radar_emitter:RadarEmitterConfig"),

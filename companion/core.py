@@ -55,7 +55,9 @@ from companion.planning.high_level.config import load_high_level_config
 from companion.planning.high_level.plan import plan_mission
 from companion.planning.mid_level import MidLevelLayer, load_mid_level_config
 from companion.planning.occupancy import OccupancyGrid, build_grid
+from companion.planning.ship_domain import ShipDomain
 from companion.planning.short_term import make_layer
+from companion.planning.stand_on import FREE, StandOnConfig, StandOnGate
 from companion.sensors.intake import IntakeConfig, SensorIntake
 from companion.sensors.radar import Pose, PoseHistory
 from companion.state import ActuatorCommand, Mission, MotionReference, Track, VesselState
@@ -290,6 +292,10 @@ class AutonomyCore:
         self._high_held: str | None = None  # why a new high-level plan waits (stand-on), None: adopted
         self._port_stand_on_course: float | None = None  # Rule 17(c): no port turn from it (None: free)
         self._port_so_ids: set = set()  # tracks stood on for that crossed from port (Rule 17(c))
+        # Rule 17(a)(i) / (a)(ii) / (b) for the short-term layer (companion/planning/stand_on.py)
+        domain = getattr(self.short_term.config, "domain", None) or ShipDomain()
+        self.stand_on = StandOnGate(load(config_dir / "colregs.yaml", StandOnConfig, section="stand_on"), domain)
+        self._stand_on_held: frozenset = frozenset()  # the tracks the short-term layer plans without (HOLD)
         self.mid = None
         if cfg.layers in ("mid", "full"):  # its own interpreter, evaluated at the mid level's instants (Paper I)
             mid_cfg = load_mid_level_config(config_dir / cfg.mid_level_file)
@@ -539,6 +545,7 @@ class AutonomyCore:
         self._tracks = tracks
         update = self.colregs.update(at_time(own, now), tracks)
         self._rule17_port(update, own)
+        self._rule17_phases(update, at_time(own, now), tracks, now)
         if self._high_held is not None and not update.stand_on_ids() and self.engaged:
             self._high_held = None  # the stand-on is over: the held plan becomes the nominal, joined where we are
             self._status(reporting.NOTICE, "high level: held plan adopted (stand-on over)", now)
@@ -562,6 +569,17 @@ class AutonomyCore:
             self._labels_untold, self._labels_summed_s = 0, now
         for listener in self.track_listeners:
             listener(tracks, update, now)
+
+    def _rule17_phases(self, update: ColregsUpdate, own: VesselState, tracks, now: float) -> None:
+        """Rule 17(a)(i): the short-term layer plans without a vessel own ship stands on for until (a)(ii) or (b)
+        lets or makes her act (companion/planning/stand_on.py); the operator hears of each phase change."""
+        for ch in self.stand_on.update(update.situations, own, tracks):
+            text = (f"track {ch.track_id}: stand-on, {ch.reason}" if ch.phase != FREE
+                    else f"track {ch.track_id}: free to act, {ch.reason}")
+            self._status(reporting.WARNING if ch.phase == FREE else reporting.NOTICE, text[:150], now)
+            if self.sink.recording:
+                self.sink.record("stand_on", now, {"track": ch.track_id, "phase": ch.phase, "reason": ch.reason})
+        self._stand_on_held = frozenset(self.stand_on.held())
 
     def _rule17_port(self, update: ColregsUpdate, own: VesselState) -> None:
         """Rule 17(c) for the short-term layer: while the own ship stands on (SO) for a vessel crossing
@@ -629,7 +647,9 @@ class AutonomyCore:
     # -- short-term layer (worker thread in real time, inline in lock-step) -----------------------------
 
     def short_term_task(self, release: float) -> ShortTermOutcome:
-        traj, own, tracks, engaged = self._trajectory, self._own, self._tracks, self._engaged_since is not None
+        traj, own, engaged = self._trajectory, self._own, self._engaged_since is not None
+        held = self._stand_on_held  # Rule 17(a)(i): planned without the vessels own ship stands on for
+        tracks = tuple(tr for tr in self._tracks if tr.track_id not in held) if held else self._tracks
         if not engaged or traj is None or own is None or self._mode == "done":
             why = "not engaged" if not engaged else "no mission leg" if traj is None else \
                 "no own-ship state" if own is None else "mission complete"

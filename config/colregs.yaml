@@ -42,3 +42,25 @@ colregs:
   #   per_state:
   #     OT: {d_cpa_enter_m: 500.0}
   per_state: {}
+
+# Rule 17 for the short-term layer (companion/planning/stand_on.py; not in the papers: Paper I gives the
+# BC-MPC "the second part of Rule 17" with no stand-on logic, so with its 80 s horizon it manoeuvres ~100 s
+# before the CPA). While own ship stands on for a vessel (SO, or OT when she overtakes us) the short-term layer
+# plans without her, as the mid level does (Rule 17(a)(i): keep course and speed), until the first of:
+stand_on:
+  enabled: true
+  # Rule 17(a)(ii), "apparent that she is not taking appropriate action": Rule 16 asks her for early and
+  # substantial action; the protocol score (config/scoring.yaml) rates a give-way action at 60 s / 600 m
+  # before the CPA fully late (t_late_s, r_late_m), so by 60 s one that has not acted is not acting. The
+  # range bound is 2 x d_crit (225 m, the mid level's critical distance, Paper I eq. 11): closer than that
+  # the mid level cannot plan around her, and slow-closing (overtaking) vessels reach it long before t_CPA 60 s.
+  apparent_t_cpa_s: 60.0
+  apparent_range_m: 450.0
+  # Rule 17(b), "collision cannot be avoided by the action of the give-way vessel alone": own ship, keeping
+  # her course and speed, is predicted inside the give-way vessel's BC-MPC safety region D1 (Paper F eq. 33:
+  # 150 m ahead of her, 75 m astern/port, 175 m starboard) within the BC-MPC's first step T_1 = 20 s (Paper H
+  # Table 2). Paper I scenario 2: "the BC-MPC algorithm maneuvers ... when the obstacle gets so close that
+  # the safety margins of the BC-MPC algorithm is violated". A backstop for geometries (a noisy or turning
+  # track) where t_CPA and range do not tell.
+  must_act_s: 20.0
+  sample_s: 1.0

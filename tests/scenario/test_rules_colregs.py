@@ -166,13 +166,9 @@ def _free_index(log: RunLog) -> int:
     return int(np.argmax(free))
 
 
-STAND_ON_FINDING = ("finding (issue 14): the BC-MPC acts at 584 m / ~104 s before the CPA (speed -54 %, then "
-                    "10 deg to starboard; before the merge of the speed cap: 590 m / ~80 s, -34 %, +50 % and 44 deg), "
-                    "before Rule 17(a)(ii)/(b) applies in the score's reading (60 s / 450 m); the mid level holds SO")
-
-
-@pytest.mark.xfail(strict=True, reason=STAND_ON_FINDING)
 def test_rule_17_keeps_course_and_speed_until_the_rule_lets_it_act(stand_on):
+    """Rule 17(a)(i): course and speed kept until (a)(ii)/(b) applies (the short-term layer plans without her
+    until then, companion/planning/stand_on.py); before the change the BC-MPC acted at 584 m / ~104 s."""
     log, m = stand_on
     kf = _free_index(log)
     d = _course_change_deg(log)[:kf]
@@ -194,13 +190,16 @@ def test_rule_17_then_acts_not_to_port_and_avoids_her(stand_on):
     assert d.min() > -SCORING.port_deadband_deg, "no course alteration to port for a vessel on the port side"
 
 
-@pytest.mark.xfail(strict=True, reason=STAND_ON_FINDING)
 def test_rule_17_protocol_score(stand_on):
+    """The score's Rule 17 terms: course and speed kept (17(a)(i)), no port turn (17(c)) cost nothing; its
+    safety term is the closest pass (~121 m, acting at ~400 m: beyond the near-miss range)."""
     _log, m = stand_on
     enc = _encounter(m)
     assert enc["encounter"] == "crossing-stand-on" and not enc["serious"]
     r17 = _rule(enc, "17")
-    assert r17["score"] >= 0.8, r17
+    assert r17["penalties"] == {"course_kept": 0.0, "speed_kept": 0.0, "port_turn": 0.0}, r17
+    assert enc["measures"]["onset_t_cpa_s"] <= SCORING.stand_on_free_t_s + 5.0  # acted at the 17(a)(ii) point
+    assert enc["measures"]["r_cpa_m"] > SCORING.r_near_miss_m and r17["score"] >= 0.5, r17
 
 
 # ---- emergency: a vessel alongside turns suddenly towards own ship ---------------------------------

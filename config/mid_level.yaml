@@ -33,6 +33,14 @@ mid_level:
   moving_semi_minor_m: 225.0   # y_a (Table 2)
   static_margin_m: 150.0       # Sec. 6.1
   ellipse_epsilon: 1.0e-6
+  # Not in Paper I (our choice): own ship starting inside the ellipse of an obstacle with a constraint only (SF,
+  # OT, a constrained SO: no potential) makes the NLP infeasible, and Paper I keeps the previous plan; an
+  # overtaking that begins within x_a = 600 m astern of the slower vessel then never gets a mid-level plan
+  # (rule-13-overtaking: 500 m). Instead that obstacle's ellipse is shrunk uniformly so that own ship lies
+  # 5 % outside it (normalised radius / 1.05); the scale never shrinks again unless own ship is inside it,
+  # grows back (up to 1) as she moves out, so the plan cannot come closer than she already is.
+  # 0 = Paper I (infeasible start, previous plan).
+  inside_shrink: 1.05
   max_moving: 10
   slot_buckets: [2, 5, 10]
   max_static: 8

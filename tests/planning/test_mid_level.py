@@ -242,10 +242,26 @@ def test_start_inside_an_ellipse_keeps_the_previous_plan(planner):
     res = pl.plan(OWN, [], {}, NOMINAL, static=[rock])
     assert res.status == "infeasible-start" and res.fallback == "nominal trajectory" and res.trajectory is NOMINAL
     good = pl.plan(OWN, [], {}, NOMINAL)
-    tr = Track(1, 0.0, 300.0, 0.0, -5.0, 0.0)  # inside the 600 x 225 m ellipse of a track
-    res = pl.plan(dataclasses.replace(OWN, time_s=10.0), [tr], {1: Situation.SF}, NOMINAL)
+    tr = Track(1, 0.0, 300.0, 0.0, -5.0, 0.0)  # inside the 600 x 225 m ellipse of a head-on track
+    res = pl.plan(dataclasses.replace(OWN, time_s=10.0), [tr], {1: Situation.HO}, NOMINAL)
     assert res.status == "infeasible-start" and "track 1" in res.reason
     assert res.fallback == "previous plan" and res.trajectory == good.trajectory
+
+
+def test_start_inside_the_ellipse_of_an_overtaken_vessel_plans_around_it_shrunk(planner):
+    """Own ship (10 m/s) 400 m astern of a 4 m/s vessel on her line, inside her 600 m ellipse (OT): Paper I has
+    no feasible start; with the ellipse shrunk to 5 % inside own ship's position the plan passes her and
+    never comes closer (in her normalised ellipse radius) than the shrunk boundary."""
+    pl = _fresh(planner)
+    tr = Track(1, 0.0, 400.0, 0.0, 4.0, 0.0)
+    res = pl.plan(OWN, [tr], {1: Situation.OT}, NOMINAL)
+    assert res.ok, (res.status, res.reason)
+    p = res.plan
+    dn = p.north_m - (tr.north_m + tr.v_north_mps * (p.times_s - tr.time_s))
+    rho = np.hypot(dn / CFG.moving_semi_major_m, p.east_m / CFG.moving_semi_minor_m)
+    assert rho.min() >= (400.0 / 600.0) / CFG.inside_shrink - 1e-3, rho.min()
+    assert np.abs(p.east_m).max() > 100.0  # it goes round her, not through
+    assert (dn[-1] > 0.0) and pl._scales[1] < 1.0  # past her at the end of the horizon; the scale is kept
 
 
 def test_bad_input_is_reported(planner):

@@ -81,6 +81,9 @@ class MidLevelConfig:
     moving_semi_minor_m: float = param(225.0, min=1.0, doc="y_a, moving-obstacle ellipse (Table 2)")
     static_margin_m: float = param(150.0, min=0.0, doc="static obstacle safety margin (Paper I Sec. 6.1)")
     ellipse_epsilon: float = param(1e-6, min=0.0, doc="epsilon of eq. 4 (not printed)")
+    inside_shrink: float = param(1.05, min=0.0, max=2.0,
+                                 doc="own ship inside the ellipse of a constraint-only obstacle (SF, OT): plan with "
+                                     "it shrunk to her normalised radius / this (0: Paper I, no plan)")
     max_moving: int = param(10, min=0, max=50, doc="moving-obstacle slots of the largest NLP")
     slot_buckets: tuple[int, ...] = param((2, 5, 10), doc="NLP sizes (moving slots), each built once on first "
                                           "use; a call uses the smallest that holds its obstacles")
@@ -102,6 +105,8 @@ class MidLevelConfig:
             raise ValueError("k_xi must be positive values (and at least one homotopy step)")
         if list(self.k_xi) != sorted(self.k_xi):
             raise ValueError("k_xi must increase (homotopy towards no slack)")
+        if 0.0 < self.inside_shrink < 1.0:
+            raise ValueError("inside_shrink must be 0 (off) or >= 1 (own ship that much outside the shrunk ellipse)")
 
     @property
     def homotopy(self) -> tuple[float, ...]:

@@ -121,11 +121,13 @@ class MidLevelPlanner:
         self.previous: MidLevelResult | None = None  # last result with a plan
         self._last_plan: MidLevelPlan | None = None
         self._last_labels: dict | None = None  # labels of the slotted tracks of the last plan
+        self._scales: dict[int, float] = {}  # track id -> ellipse scale < 1 while own ship started inside it
 
     def reset(self) -> None:
         self.previous = None
         self._last_plan = None
         self._last_labels = None
+        self._scales = {}
 
     def nlp_for(self, n_obstacles: int, n_static: int | None = None) -> MidLevelNlp:
         """The NLP with the smallest slot buckets holding ``n_obstacles`` moving and ``n_static``
@@ -187,6 +189,29 @@ class MidLevelPlanner:
             used.append(tr.track_id)
         gain = 1.0 + cfg.k_so * n_so + cfg.k_em * n_em
         return mov, used, gain
+
+    def _shrink_inside(self, own: VesselState, mov: np.ndarray, used: list, roles: Mapping[int, ObstacleRole]):
+        """Own ship inside the ellipse (eq. 31) of an obstacle that has a constraint and no potential (SF, OT,
+        constrained SO): shrink that ellipse uniformly (its cos/sin parameters divided by the scale, which
+        scales both normalised axes of eq. 4) so own ship is ``inside_shrink`` outside it. The scale only
+        shrinks again when own ship is inside the shrunk ellipse, and grows back towards 1 as she moves out."""
+        cfg = self.config
+        scales = {}
+        for j, tid in enumerate(used):
+            o = mov[j]
+            if not o[6] or roles[tid].potential is not None:
+                continue
+            dn, de = own.north_m - o[0], own.east_m - o[1]
+            rho = math.hypot((dn * o[4] + de * o[5]) / cfg.moving_semi_major_m,
+                             (-dn * o[5] + de * o[4]) / cfg.moving_semi_minor_m)
+            prev = self._scales.get(tid, 1.0)
+            s = rho / cfg.inside_shrink if rho < prev else max(prev, min(1.0, rho / cfg.inside_shrink))
+            if s < 1.0:
+                s = max(s, 1e-3)
+                mov[j, 4:6] = o[4:6] / s
+                scales[tid] = s
+        self._scales = scales
+        return scales
 
     def _static(self, ellipses: Sequence[EllipticObstacle]):
         cfg = self.config
@@ -304,6 +329,8 @@ class MidLevelPlanner:
         mov = mov[:nlp.m_max]
         sta, padded = self._static(static)
         sta = sta[:nlp.d_max]
+        if cfg.inside_shrink > 0.0:
+            self._shrink_inside(own, mov, used, roles)
         # start inside an ellipse: the NLP has no feasible point (Paper I Sec. 6.1)
         for i, e in enumerate(padded):
             if h_o(own.north_m, own.east_m, e, epsilon=cfg.ellipse_epsilon) > 0:

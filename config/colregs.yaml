@@ -38,6 +38,13 @@ colregs:
   exit_confirm_s: 10.0
   # false only to measure chattering (exit = not entry, immediately).
   hysteresis: true
+  # Not in the paper (our choice, issue 14): Rule 13(d), the overtaking vessel keeps out of the way "until she
+  # is finally past and clear", and no later alteration of the bearing relieves her of it. The paper's exit
+  # criterion left OT 60 m ahead of the overtaken vessel (t_CPA < -20 s), or while trailing her at equal speed
+  # (t_CPA -> inf). OT with own ship overtaking is kept while the range is below ot_clear_range_m: 600 m =
+  # x_a, the semi-major axis of the mid level's moving-obstacle ellipse (Paper I Table 2), the region ahead
+  # of her the mid level keeps clear of. 0 = the paper's exit criterion alone.
+  ot_clear_range_m: 600.0
   # Per-state thresholds (Paper I allows them; it uses the same for all): e.g.
   #   per_state:
   #     OT: {d_cpa_enter_m: 500.0}

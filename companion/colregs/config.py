@@ -81,6 +81,9 @@ class ColregsConfig:
     exit_confirm_s: float = param(10.0, min=0.0, doc="exit criterion must hold this long before leaving a "
                                   "state (not in the paper: our anti-chattering choice; 0 = the paper's machine)")
     hysteresis: bool = param(True, doc="false: exit = not entry (for measuring chattering only)")
+    ot_clear_range_m: float = param(600.0, min=0.0,
+                                    doc="Rule 13(d): OT with own ship overtaking is not left closer than this "
+                                        "(finally past and clear); 0 = the paper's exit criterion alone")
     per_state: dict[str, StateOverride] = param({}, doc="per-state overrides, keys SO/OT/GW/HO")
 
     def __post_init__(self) -> None:

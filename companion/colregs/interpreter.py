@@ -257,7 +257,10 @@ class ColregsInterpreter:
             previous = machine.state
             d_cpa, t_cpa, t_crit = float(geo.d_cpa_m[i]), float(geo.t_cpa_s[i]), float(geo.t_crit_s[i])
             geometric = Situation(int(geo.situation[i]))
-            changed = machine.step(t_now, geometric, d_cpa, t_cpa, t_crit)
+            # Rule 13(d): own ship overtaking keeps the duty "until she is finally past and clear"
+            hold = (previous is Situation.OT and self._overtaking.get(tr.track_id) is True
+                    and float(geo.range_m[i]) < self.config.ot_clear_range_m)
+            changed = machine.step(t_now, geometric, d_cpa, t_cpa, t_crit, hold=hold)
             label = machine.state
             if label is not Situation.OT:
                 self._overtaking.pop(tr.track_id, None)

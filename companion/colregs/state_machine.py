@@ -80,7 +80,9 @@ class SituationMachine:
         self.exiting_since_s: float | None = None  # first evaluation of the current run of exit criteria
 
     def step(self, time_s: float, geometric: Situation, d_cpa_m: float, t_cpa_s: float,
-             t_crit_s: float) -> Situation | None:
+             t_crit_s: float, hold: bool = False) -> Situation | None:
+        """``hold``: the state may not be left at this evaluation whatever the exit criterion says (the
+        interpreter's Rule 13(d): an overtaking vessel not yet finally past and clear)."""
         th = self.thresholds
         state = self.state
         if state is Situation.SF:
@@ -89,7 +91,7 @@ class SituationMachine:
             if state is Situation.EM:
                 leaving = em_exit_criterion(th, t_crit_s, t_cpa_s)
             else:
-                leaving = exit_criterion(th.criteria[state], d_cpa_m, t_cpa_s)
+                leaving = exit_criterion(th.criteria[state], d_cpa_m, t_cpa_s) and not hold
             if not leaving:
                 self.exiting_since_s = None
                 return None

@@ -3,7 +3,9 @@
 # on either side, but must not cut across ahead of her. The slow vessel keeps course and speed (Rule 17).
 name: rule-13-overtaking
 description: Rule 13, own ship 5 m/s overtakes a 2 m/s vessel 500 m ahead on the same course and route.
-duration_s: 420
+# 540 s: she is passed at ~170 s; the route is rejoined once she is outside the mid level's 600 m ellipse
+# ahead of her (~460 s), Rule 13(d) "finally past and clear".
+duration_s: 540
 layers: mid
 own_ship:
   north_m: 0

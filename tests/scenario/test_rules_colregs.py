@@ -2,7 +2,7 @@
 (Paper I's hybrid stack), asserting the outcome the rule's text asks for, and the protocol score and the
 interpreter's labels of the run.
 
-The scenarios are the shipped ``config/scenarios/rule-*.yaml`` files (truth tracks, 300-420 s simulated);
+The scenarios are the shipped ``config/scenarios/rule-*.yaml`` files (truth tracks, 300-540 s simulated);
 each is run once per module (the fixtures) and shared by the tests that read it.
 """
 
@@ -75,13 +75,11 @@ def test_rule_13_overtaking_keeps_clear_and_gets_past(overtaking):
     assert _labels(m)[0] == "OT" and set(_labels(m)) <= {"OT", "SF"}
 
 
-@pytest.mark.xfail(strict=True, reason="finding (issue 14): the mid level + BC-MPC return to the shared route 190 m in "
-                   "front of the overtaken vessel's bow, inside her 75 m lane (the score: crossed her course line "
-                   "500 m ahead, serious); Paper F exp. 3 does the same (460 m)")
 def test_rule_13_overtaking_does_not_cut_ahead(overtaking):
     """Rule 13(a): keep out of the way until finally past and clear. In front of her bow, inside a lane as wide
     as her safety region (Paper F: 75 m to each side), own ship is never closer than the score's safe pass
-    distance (200 m)."""
+    distance (200 m). Before the fixes the mid level never planned (own ship starts 500 m astern, inside her
+    600 m ellipse: infeasible start) and the BC-MPC alone trailed her at 2.4 m/s, then passed 122 m to port."""
     log, _m = overtaking
     x, y = _target_frame(log)
     in_lane_ahead = (x > 0.0) & (np.abs(y) < 75.0)

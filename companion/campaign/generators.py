@@ -117,6 +117,8 @@ def encounter_geometry(bearing_deg: float, course_deg: float, *, free_speed_mps:
         return None
     t_cpa = min(math.sqrt(enc.range_m ** 2 - d ** 2) / speed_rel, enc.max_time_to_cpa_s)
     p0 = d * n - v_rel * t_cpa
+    if float(np.hypot(*p0)) < enc.min_range_m:
+        return None  # a slow closing speed under the t_CPA cap starts it in contact (overtaken-g1-0029: 18.6 m)
     north, east = float(p0[0]) + 0.0, float(p0[1]) + 0.0  # no -0.0 in the files
     return TargetGeometry(north, east, course_deg % 360.0, u, bearing_deg,
                           math.degrees(math.atan2(east, north)), course_deg, d, t_cpa,
@@ -233,7 +235,7 @@ def multi_cases(gen: Generator, spec: CampaignSpec, index: int) -> list[Case]:
         for j, kind in enumerate(kinds):
             scale = float(rng.uniform(0.7, 1.0))
             e_j = Encounters(enc.own_speed_mps, enc.range_m * scale, enc.max_time_to_cpa_s * scale, enc.after_cpa_s,
-                             enc.target_length_m, enc.target_width_m, enc.speed_limits_mps)
+                             enc.target_length_m, enc.target_width_m, enc.speed_limits_mps, enc.min_range_m)
             g = draw_target(kind, rng, gen, e_j)
             geos.append(g)
             targets.append(_target_item(f"T{j + 1}", g, enc, None))

@@ -58,6 +58,8 @@ class Encounters:
     target_length_m: float = param(20.0, min=1.0)
     target_width_m: float = param(5.0, min=0.5)
     speed_limits_mps: tuple[float, float] = param((1.0, 12.0), doc="collision-course speeds outside: skipped")
+    min_range_m: float = param(0.0, min=0.0, doc="geometries starting closer (a slow closing speed x the "
+                                                 "max_time_to_cpa_s cap) are skipped; 0 = none")
 
 
 @dataclass(frozen=True)

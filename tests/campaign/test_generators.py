@@ -154,3 +154,18 @@ def test_a_folder_of_maritime_schema_files_becomes_scenario_files_with_their_tar
         sc = yaml.safe_load(Path(t.scenario_file).read_text())
         assert sc["duration_s"] == 120
         assert [v["colregs"] for v in sc["traffic"]] == [ENCOUNTER_TO_COLREGS[w] for w in encounter_types(data)]
+
+
+def test_a_slow_overtaker_under_the_t_cpa_cap_is_skipped_when_it_would_start_in_contact():
+    """encounters-1000's one collision (overtaken-g1-0029): bearing 176.6 deg, course 359.93 deg closes at
+    0.10 m/s, so the 186 s t_CPA cap starts her 18.6 m astern, inside the radar's 20 m minimum range (never
+    tracked) and in contact with a 20 m hull. With ``min_range_m`` such draws are skipped."""
+    enc = Encounters(own_speed_mps=5.0, range_m=1800.0, max_time_to_cpa_s=186.0)
+    g = encounter_geometry(176.6, 359.93, free_speed_mps=9.0, cpa_offset_m=0.0, enc=enc)
+    assert g is not None and math.hypot(g.north_m, g.east_m) < 20.0  # the default: the artifact is possible
+    safe = Encounters(own_speed_mps=5.0, range_m=1800.0, max_time_to_cpa_s=186.0, min_range_m=250.0)
+    assert encounter_geometry(176.6, 359.93, free_speed_mps=9.0, cpa_offset_m=0.0, enc=safe) is None
+    rng = np.random.default_rng(3)
+    for _ in range(50):  # every draw of the type then starts at least that far off
+        g = draw_target("overtaken", rng, Generator(kind="encounters"), safe)
+        assert math.hypot(g.north_m, g.east_m) >= 250.0

@@ -200,6 +200,35 @@ def test_rule_17_protocol_score(stand_on):
     assert enc["measures"]["r_cpa_m"] > SCORING.r_near_miss_m and r17["score"] >= 0.5, r17
 
 
+# ---- Rules 13 + 17: being overtaken by a vessel that does not keep out of the way ---------------------
+
+@pytest.fixture(scope="module")
+def overtaken():
+    return _run("rule-17-overtaken")  # radar-raw tracks, the short-term layer alone (the campaign's setup)
+
+
+def test_rule_17_overtaken_stands_on_then_gets_out_of_her_way(overtaken):
+    """Rule 13: she shall keep out of the way; she does not. Rule 17(a)(i): own ship keeps course and speed
+    until (a)(ii)/(b) applies (the score's reading), then acts (17(b)) and is not hit. Before the stand-on
+    phases the BC-MPC acted at once (2 s, 688 m: -11 % speed from a backwards start leg, then 15 deg and
+    -35 %) and passed 99 m; the one collision of encounters-1000 was a case of this type."""
+    log, m = overtaken
+    _hull_clear(log, m)
+    (v,) = m["vessels"]
+    assert v["min_distance_m"] > SCORING.r_near_miss_m
+    kf = _free_index(log)
+    rng = np.hypot(*(log.own[:, :2] - log.traffic[0][:, :2]).T)
+    k_cpa = int(np.argmin(rng))
+    d = _course_change_deg(log)
+    du = np.abs(log.own[:, 3] - log.own[0, 3]) / log.own[0, 3]
+    assert np.abs(d[:kf]).max() < SCORING.stand_on_course_deadband_deg and du[:kf].max() < SCORING.stand_on_speed_deadband_frac
+    assert np.abs(d[kf:k_cpa]).max() >= 30.0  # then a readily apparent alteration (Rule 8(b))
+    assert _labels(m)[0] == "OT"
+    enc = _encounter(m)
+    assert enc["encounter"] == "overtaken" and not enc["serious"]
+    assert _rule(enc, "13/17")["penalties"] == {"course_kept": 0.0, "speed_kept": 0.0}
+
+
 # ---- emergency: a vessel alongside turns suddenly towards own ship ---------------------------------
 
 @pytest.fixture(scope="module")

@@ -622,9 +622,10 @@ class AutonomyCore:
                 self.mid.next_run_s = -math.inf  # re-plan on the new nominal at the next release
             return
         m = self._mission
-        if self.follower.mission is m:
+        if self.follows_active_leg and self.follower.mission is m:
             # a waypoint the boat is already at or past (the start waypoint a metre behind her) is no leg: the
-            # active leg from it pointed backwards and the first plan turned and slowed the boat (issue 14)
+            # active leg from it, continued straight past it, pointed backwards and the first plan turned and
+            # slowed the boat (issue 14). With all legs (mid/high above) it is a 1 m stub and stays.
             self.follower.update(state)
         idx = max(self.follower.index, 0)
         if idx < len(m.waypoints):

@@ -22,7 +22,7 @@ colregs:
   theta_3_deg: 112.5
   # Eq. 9 epsilon, and the degenerate-case thresholds (our choices, see docs/colregs.md).
   cpa_epsilon_m2ps2: 1.0e-6
-  # Below this relative speed there is no approach (t_CPA = inf). 0.01 (the code default) let own ship's
+  # Below this relative speed there is no approach (t_CPA = inf). 0.01 (before) let own ship's
   # course/speed-control noise make one: a vessel keeping station 340 m on the starboard bow at equal course
   # and speed (rule-emergency-sudden-turn) has a relative speed of 0.07 m/s median, 0.14 m/s max (about 1.6 deg
   # of course at 5 m/s), and eq. 9 gave t_CPA 69 s, an OT label at 5 s. 0.25 m/s = min_target_speed_mps:

@@ -70,7 +70,7 @@ class ColregsConfig:
     theta_3_deg: float = param(112.5, min=0.0, max=180.0, doc="Fig. 5 theta_3: overtaking when more than this off "
                                "the overtaken vessel's bow (Rule 13(b): 22.5 abaft her beam)")
     cpa_epsilon_m2ps2: float = param(1e-6, min=0.0, doc="epsilon of eq. 9")
-    min_relative_speed_mps: float = param(0.01, min=0.0, doc="relative speed below which t_CPA = inf")
+    min_relative_speed_mps: float = param(0.25, min=0.0, doc="relative speed below which t_CPA = inf (issue 14)")
     min_target_speed_mps: float = param(0.25, min=0.0, doc="below this a target's course is undefined and "
                                         "taken as own course (a stopped vessel is overtaken)")
     course_doubt_sigmas: float = param(2.0, min=0.0, doc="Rule 14(c) doubt: the head-on course test is widened by "

@@ -2,7 +2,7 @@
 (Paper I's hybrid stack), asserting the outcome the rule's text asks for, and the protocol score and the
 interpreter's labels of the run.
 
-The scenarios are the shipped ``config/scenarios/rule-*.yaml`` files (truth tracks, 300-420 s simulated);
+The scenarios are the shipped ``config/scenarios/rule-*.yaml`` files (truth tracks, 300-540 s simulated);
 each is run once per module (the fixtures) and shared by the tests that read it.
 """
 
@@ -75,13 +75,11 @@ def test_rule_13_overtaking_keeps_clear_and_gets_past(overtaking):
     assert _labels(m)[0] == "OT" and set(_labels(m)) <= {"OT", "SF"}
 
 
-@pytest.mark.xfail(strict=True, reason="finding (issue 14): the mid level + BC-MPC return to the shared route 190 m in "
-                   "front of the overtaken vessel's bow, inside her 75 m lane (the score: crossed her course line "
-                   "500 m ahead, serious); Paper F exp. 3 does the same (460 m)")
 def test_rule_13_overtaking_does_not_cut_ahead(overtaking):
     """Rule 13(a): keep out of the way until finally past and clear. In front of her bow, inside a lane as wide
     as her safety region (Paper F: 75 m to each side), own ship is never closer than the score's safe pass
-    distance (200 m)."""
+    distance (200 m). Before the fixes the mid level never planned (own ship starts 500 m astern, inside her
+    600 m ellipse: infeasible start) and the BC-MPC alone trailed her at 2.4 m/s, then passed 122 m to port."""
     log, _m = overtaking
     x, y = _target_frame(log)
     in_lane_ahead = (x > 0.0) & (np.abs(y) < 75.0)
@@ -166,13 +164,9 @@ def _free_index(log: RunLog) -> int:
     return int(np.argmax(free))
 
 
-STAND_ON_FINDING = ("finding (issue 14): the BC-MPC acts at 584 m / ~104 s before the CPA (speed -54 %, then "
-                    "10 deg to starboard; before the merge of the speed cap: 590 m / ~80 s, -34 %, +50 % and 44 deg), "
-                    "before Rule 17(a)(ii)/(b) applies in the score's reading (60 s / 450 m); the mid level holds SO")
-
-
-@pytest.mark.xfail(strict=True, reason=STAND_ON_FINDING)
 def test_rule_17_keeps_course_and_speed_until_the_rule_lets_it_act(stand_on):
+    """Rule 17(a)(i): course and speed kept until (a)(ii)/(b) applies (the short-term layer plans without her
+    until then, companion/planning/stand_on.py); before the change the BC-MPC acted at 584 m / ~104 s."""
     log, m = stand_on
     kf = _free_index(log)
     d = _course_change_deg(log)[:kf]
@@ -194,13 +188,45 @@ def test_rule_17_then_acts_not_to_port_and_avoids_her(stand_on):
     assert d.min() > -SCORING.port_deadband_deg, "no course alteration to port for a vessel on the port side"
 
 
-@pytest.mark.xfail(strict=True, reason=STAND_ON_FINDING)
 def test_rule_17_protocol_score(stand_on):
+    """The score's Rule 17 terms: course and speed kept (17(a)(i)), no port turn (17(c)) cost nothing; its
+    safety term is the closest pass (~121 m, acting at ~400 m: beyond the near-miss range)."""
     _log, m = stand_on
     enc = _encounter(m)
     assert enc["encounter"] == "crossing-stand-on" and not enc["serious"]
     r17 = _rule(enc, "17")
-    assert r17["score"] >= 0.8, r17
+    assert r17["penalties"] == {"course_kept": 0.0, "speed_kept": 0.0, "port_turn": 0.0}, r17
+    assert enc["measures"]["onset_t_cpa_s"] <= SCORING.stand_on_free_t_s + 5.0  # acted at the 17(a)(ii) point
+    assert enc["measures"]["r_cpa_m"] > SCORING.r_near_miss_m and r17["score"] >= 0.5, r17
+
+
+# ---- Rules 13 + 17: being overtaken by a vessel that does not keep out of the way ---------------------
+
+@pytest.fixture(scope="module")
+def overtaken():
+    return _run("rule-17-overtaken")  # radar-raw tracks, the short-term layer alone (the campaign's setup)
+
+
+def test_rule_17_overtaken_stands_on_then_gets_out_of_her_way(overtaken):
+    """Rule 13: she shall keep out of the way; she does not. Rule 17(a)(i): own ship keeps course and speed
+    until (a)(ii)/(b) applies (the score's reading), then acts (17(b)) and is not hit. Before the stand-on
+    phases the BC-MPC acted at once (2 s, 688 m: -11 % speed from a backwards start leg, then 15 deg and
+    -35 %) and passed 99 m; the one collision of encounters-1000 was a case of this type."""
+    log, m = overtaken
+    _hull_clear(log, m)
+    (v,) = m["vessels"]
+    assert v["min_distance_m"] > SCORING.r_near_miss_m
+    kf = _free_index(log)
+    rng = np.hypot(*(log.own[:, :2] - log.traffic[0][:, :2]).T)
+    k_cpa = int(np.argmin(rng))
+    d = _course_change_deg(log)
+    du = np.abs(log.own[:, 3] - log.own[0, 3]) / log.own[0, 3]
+    assert np.abs(d[:kf]).max() < SCORING.stand_on_course_deadband_deg and du[:kf].max() < SCORING.stand_on_speed_deadband_frac
+    assert np.abs(d[kf:k_cpa]).max() >= 30.0  # then a readily apparent alteration (Rule 8(b))
+    assert _labels(m)[0] == "OT"
+    enc = _encounter(m)
+    assert enc["encounter"] == "overtaken" and not enc["serious"]
+    assert _rule(enc, "13/17")["penalties"] == {"course_kept": 0.0, "speed_kept": 0.0}
 
 
 # ---- emergency: a vessel alongside turns suddenly towards own ship ---------------------------------

@@ -4,12 +4,7 @@ back with ``wp list`` / ``wp save`` unchanged, and the boat then sails it in AUT
 from __future__ import annotations
 
 import math
-import os
-import queue
-import re
 import shutil
-import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -19,8 +14,8 @@ from mavlink_client import Client, make_sim
 from pymavlink import mavutil, mavwp
 
 from companion.geo import GeoOrigin
+from tests.link.mavproxy_driver import MAVPROXY, MavProxy
 
-MAVPROXY = Path(sys.executable).with_name("mavproxy.py")
 HOME = GeoOrigin(63.4389, 10.3944)
 LEGS_NE = [(250.0, 0.0), (250.0, 250.0), (0.0, 250.0)]
 
@@ -39,57 +34,6 @@ def _write_mission(path: Path) -> None:
         lat, lon, _ = HOME.to_geodetic(n, e, 0.0)
         lines.append(_line(i, 3, 5.0, float(lat), float(lon)))
     path.write_text("\n".join(lines) + "\n")
-
-
-class MavProxy:
-    """MAVProxy driven through stdin, its stdout read by a thread."""
-
-    def __init__(self, port: int, cwd: Path, modules: str = "wp"):
-        exe = str(MAVPROXY) if MAVPROXY.exists() else shutil.which("mavproxy.py")
-        env = dict(os.environ, HOME=str(cwd), PYTHONUNBUFFERED="1")
-        self.proc = subprocess.Popen(
-            [sys.executable, exe, f"--master=tcp:127.0.0.1:{port}", "--target-system=1", "--target-component=1",
-             "--no-state", f"--default-modules={modules}", "--streamrate=4"],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=cwd, env=env)
-        self.lines: queue.Queue[str] = queue.Queue()
-        self.output: list[str] = []
-        threading.Thread(target=self._read, daemon=True).start()
-
-    def _read(self) -> None:
-        for line in self.proc.stdout:
-            self.lines.put(line.rstrip("\n"))
-
-    def send(self, command: str) -> None:
-        self.proc.stdin.write(command + "\n")
-        self.proc.stdin.flush()
-
-    def expect(self, pattern: str, timeout_s: float) -> str:
-        deadline = time.monotonic() + timeout_s
-        rx = re.compile(pattern)
-        while time.monotonic() < deadline:
-            try:
-                line = self.lines.get(timeout=0.2)
-            except queue.Empty:
-                if self.proc.poll() is not None:
-                    break
-                continue
-            self.output.append(line)
-            if rx.search(line):
-                return line
-        raise AssertionError(f"MAVProxy never printed /{pattern}/; output:\n" + "\n".join(self.output[-40:]))
-
-    def close(self) -> None:
-        if self.proc.poll() is None:
-            try:
-                self.send("exit")
-                self.proc.wait(timeout=5)
-            except (OSError, subprocess.TimeoutExpired):
-                self.proc.terminate()
-                try:
-                    self.proc.wait(timeout=5)
-                except subprocess.TimeoutExpired:
-                    self.proc.kill()
-                    self.proc.wait()
 
 
 def _loader(path: Path) -> list:

@@ -362,17 +362,22 @@ class AutonomyPipeline:
             self._rebuild_chart(self.clock())
 
     def _rebuild_chart(self, now: float) -> None:
-        """The one chart: the GeoJSON file and the autopilot's geofence, in the current NED origin."""
-        from companion.chart import ChartError, chart_from_fence, load_geojson_chart
+        """The one chart: the GeoJSON file and the autopilot's geofence, in the current NED origin. Its inputs
+        (the file's text as read, the fence) go to the decision log as a ``chart`` record (companion replay)."""
+        from companion.chart import ChartError
+        from companion.chart_inputs import build_chart, chart_record
 
         origin = self._chart_origin = self.core.origin
-        chart = None
+        file = str(self._chart_path) if self._chart_path is not None else None
         try:
-            if self._chart_path is not None:
-                chart = load_geojson_chart(self._chart_path, origin)
-            if self._fence is not None and not self._fence.empty:
-                fence_chart = chart_from_fence(self._fence, origin)
-                chart = fence_chart if chart is None else chart.merged(fence_chart)
+            text = self._chart_path.read_text() if self._chart_path is not None else None
+        except OSError as exc:
+            self.sink.status(reporting.ERROR, f"chart not usable: {file}: cannot read: {exc.strerror}"[:150], now)
+            return
+        if self.sink.recording:
+            self.sink.record("chart", now, chart_record(file, text, self._fence, origin))
+        try:
+            chart = build_chart(file, text, self._fence, origin)
         except (ChartError, ValueError) as exc:
             self.sink.status(reporting.ERROR, f"chart not usable: {exc}"[:150], now)
             return

@@ -100,6 +100,8 @@ class ReplayReport:
     max_plan_m: float = 0.0
     switches_recorded: int = 0
     switches_replayed: int = 0
+    charts_applied: int = 0  # the recorded chart inputs (GeoJSON content, geofence) rebuilt and applied
+    chart_obstacles: int = 0  # obstacles of the last chart applied
     divergences: list[Divergence] = field(default_factory=list)
     divergence_count: int = 0
 
@@ -137,6 +139,8 @@ class ReplayReport:
             f"{self.plans_compared} compared, {self.plan_mismatches} differ (max {self.max_plan_m:.1f} m, tolerance "
             f"{self.tolerance.plan_m:g} m); plan switches recorded {self.switches_recorded}, replayed "
             f"{self.switches_replayed}",
+            f"  chart: {self.charts_applied} recorded chart inputs applied"
+            + (f" (last: {self.chart_obstacles} obstacles)" if self.charts_applied else ""),
         ]
         for n in self.notes[:3]:
             lines.append(f"  note: t={n.time_s:.3f} s: {n.detail} (an input of the decisions, not a decision)")
@@ -296,6 +300,8 @@ def _plan_distance(a: dict, b: dict) -> float:
 def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
            handover: str = "recorded", tolerance: Tolerance = Tolerance()) -> ReplayReport:
     """Re-run ``rec`` through a fresh AutonomyCore on the recorded clock; compare with the recorded decisions."""
+    from companion.chart import ChartError
+    from companion.chart_inputs import chart_of_record
     from companion.config import CONFIG_DIR
     from companion.core import AutonomyCore
     from companion.link.mission import MissionError, RawMissionItem, parse_mission
@@ -441,7 +447,7 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
         events.append((wall, 0, i, "frame", (m, frame_t[i])))
     for i, r in enumerate(rec.records):
         kind = r.get("kind")
-        if kind in ("ref", "handover", "mission", "disengaged", "run", "tracks", "release"):
+        if kind in ("ref", "handover", "mission", "disengaged", "run", "tracks", "release", "chart"):
             events.append((r["wall"], 1, i, kind, r))
     events.sort(key=lambda e: (e[0], e[1], e[2]))
 
@@ -511,6 +517,15 @@ def replay(rec: Recording, autonomy, follower_cfg, link_cfg, *, config_dir=None,
                 deliver(out)
         elif kind == "disengaged":
             core.disengaged()
+        elif kind == "chart":  # the chart as companion run built it: the file's recorded text, the geofence
+            try:
+                chart = chart_of_record(r, telemetry.origin)
+            except (ChartError, ValueError) as exc:  # the recorded run could not use it either: no chart change
+                report.notes.append(Divergence(t, "chart", f"recorded chart inputs not usable: {exc}"))
+                continue
+            core.set_chart(chart, t)
+            report.charts_applied += 1
+            report.chart_obstacles = len(chart.obstacles) if chart is not None else 0
         elif kind == "mission":
             n = mission_count[0]
             if n is None or any(k not in mission_items for k in range(n)):
@@ -653,11 +668,13 @@ def main(args) -> int:
 
     link_cfg = load_link_config()
     autonomy = load_autonomy_config()
-    if autonomy.chart_file:
-        print(f"companion replay: warning: the chart ({autonomy.chart_file}) and the autopilot's geofence are not "
-              f"replayed; decisions near charted obstacles may differ", file=sys.stderr)
     try:
         rec = load_recording(args.tlog, logs, link_cfg.vehicle_sysid, link_cfg.autopilot_compid)
+        if autonomy.chart_file and not any(r.get("kind") == "chart" for r in rec.records):
+            print(f"companion replay: warning: the configuration has a chart ({autonomy.chart_file}) but the "
+                  f"recording has no chart record (a companion older than the chart records, or no NED origin "
+                  f"yet): the replay runs without a chart; decisions near charted obstacles may differ",
+                  file=sys.stderr)
         report = replay(rec, autonomy, load_follower_config(), link_cfg, handover=args.handover,
                         tolerance=Tolerance(args.tolerance, args.plan_tolerance_m,
                                                             args.track_tolerance_m))

@@ -55,8 +55,15 @@ def _run(sim, app, gcs, seconds, until=None):
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
     """~16 s engaged on a head-on encounter with a radar-only crosser: tlog + decision log of a real session."""
-    out = tmp_path_factory.mktemp("replay")
-    sc = scenario_from_mapping(ENCOUNTER)
+    out, sent = _record(tmp_path_factory.mktemp("replay"), ENCOUNTER)
+    assert sent["radar_scans"] >= 5 and sent["nmea_lines"] >= 2
+    return out
+
+
+def _record(out, encounter: dict, chart=None, fence_ne=None, engaged_s: float = ENGAGED_S):
+    """A real session on ``encounter``; ``chart(sim) -> GeoJSON text`` for autonomy.chart_file, ``fence_ne``
+    an exclusion polygon (north, east) on the autopilot's geofence."""
+    sc = scenario_from_mapping(encounter)
     cfg = load_sitl_config()
     gcs_port, port = free_local_port(), free_local_port()
     radar_port, nmea_port = free_local_port(socket.SOCK_DGRAM), free_local_port(socket.SOCK_DGRAM)
@@ -64,8 +71,13 @@ def recorded(tmp_path_factory):
     ep = dataclasses.replace(cfg.endpoints, gcs_tcp_port=gcs_port, companion_tcp_port=port, udp_out_port=0)
     sim, traffic = simulator_for_scenario(dataclasses.replace(cfg, endpoints=ep), sc, start_s=None,
                                           radar_udp=f"127.0.0.1:{radar_port}", ais_udp=f"127.0.0.1:{nmea_port}")
+    chart_file = None
+    if chart is not None:
+        chart_file = out / "chart.geojson"
+        chart_file.write_text(chart(sim))
     pipeline = AutonomyPipeline(AutonomyConfig(pipeline="bcmpc", log_path=str(out / "autonomy.jsonl"),
-                                               sensor_inputs=True, sensors_file=str(out / "sensors.yaml")),
+                                               sensor_inputs=True, sensors_file=str(out / "sensors.yaml"),
+                                               chart_file=str(chart_file) if chart_file else None),
                                 load_follower_config(), "direct")
     app = CompanionApp(dataclasses.replace(LinkConfig(), connect=f"tcp:127.0.0.1:{port}"), pipeline,
                        clock=lambda: sim.time_s, tlog_path=out / "companion.tlog")
@@ -76,6 +88,8 @@ def recorded(tmp_path_factory):
     try:
         gcs.mav.heartbeat_send(6, 8, 0, 0, 4)
         lat, lon, _ = sim.origin.to_geodetic(*sc.own_ship.trajectory.waypoints[-1], 0.0)
+        if fence_ne:
+            sim.mission.set_fence([_fence_vertex(sim, n, e, len(fence_ne)) for n, e in fence_ne])
         sim.mission.set_items([MissionItem(0, 2, 178, 0, 1, 0.0, 5.0, -1.0, 0.0, 0, 0, 0.0),
                                MissionItem(0, 3, 16, 0, 1, 0.0, 0.0, 0.0, 0.0, int(round(lat * 1e7)),
                                            int(round(lon * 1e7)), 0.0)])
@@ -94,7 +108,7 @@ def recorded(tmp_path_factory):
                 probes.append([own.time_s, own.north_m, own.east_m, fix.time_s, fix.north_m, fix.east_m])
             return False
 
-        _run(sim, app, gcs, ENGAGED_S, until=probe)
+        _run(sim, app, gcs, engaged_s, until=probe)
         (out / "own_probes.json").write_text(json.dumps(probes))
     finally:
         app.shutdown()
@@ -102,8 +116,12 @@ def recorded(tmp_path_factory):
         gcs.close()
         traffic.close()
         sim.stop()
-    assert traffic.sent["radar_scans"] >= 5 and traffic.sent["nmea_lines"] >= 2
-    return out
+    return out, traffic.sent
+
+
+def _fence_vertex(sim, n: float, e: float, count: int) -> MissionItem:
+    lat, lon, _ = sim.origin.to_geodetic(n, e, 0.0)  # MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION
+    return MissionItem(0, 0, 5002, 0, 1, float(count), 0.0, 0.0, 0.0, int(round(lat * 1e7)), int(round(lon * 1e7)), 0.0)
 
 
 def _load(out, tlog=None) -> Recording:
@@ -181,3 +199,49 @@ def test_the_core_plans_from_the_newest_position_fix(recorded):
     lagging = [p for p in probes if (p[0], p[1], p[2]) != (p[3], p[4], p[5])]
     assert not lagging, f"{len(lagging)} of {len(probes)} steps: core state at t={lagging[0][0]:.3f}, newest fix " \
                         f"at t={lagging[0][3]:.3f}"
+
+
+# -- the chart: the GeoJSON file (at its recorded content) and the autopilot's geofence ----------------------
+
+CHARTED = {"name": "replay-chart", "duration_s": 60,
+           "own_ship": {"north_m": 0, "east_m": 0, "course_deg": 0, "speed_mps": 0,
+                        "trajectory": {"waypoints": [[0, 0], [900, 0]], "speed_mps": 5}}, "traffic": []}
+ISLAND_NE = [(260.0, -60.0), (260.0, 25.0), (340.0, 25.0), (340.0, -60.0)]  # across the leg, more to port
+FENCE_NE = [(200.0, 150.0), (200.0, 250.0), (320.0, 250.0), (320.0, 150.0)]  # an exclusion zone to starboard
+
+
+def _island(sim) -> str:
+    ring = [list(sim.origin.to_geodetic(n, e, 0.0)[1::-1]) for n, e in ISLAND_NE + ISLAND_NE[:1]]
+    return json.dumps({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"name": "islet", "kind": "land"},
+         "geometry": {"type": "Polygon", "coordinates": [[[float(x) for x in p] for p in ring]]}}]})
+
+
+@pytest.fixture(scope="module")
+def charted(tmp_path_factory):
+    """~16 s engaged towards an islet of the chart file across the leg, beside a geofence exclusion zone."""
+    out, _ = _record(tmp_path_factory.mktemp("replay-chart"), CHARTED, chart=_island, fence_ne=FENCE_NE)
+    return out
+
+
+def test_a_replay_with_the_chart_and_geofence_reproduces_the_decisions_near_them(charted):
+    records = _records(charted)
+    charts = [r for r in records if r["kind"] == "chart"]
+    assert charts and charts[-1]["geojson"] == (charted / "chart.geojson").read_text()
+    assert len(charts[-1]["fence"]["polygons"]) == 1  # the geofence came over MAVLink and was recorded as parsed
+    rec = _load(charted)
+    report = _replay(rec)
+    assert report.charts_applied == len(charts) and report.chart_obstacles == 2  # the islet and the exclusion zone
+    assert report.plans_recorded >= 3 and report.plans_compared == report.plans_recorded
+    assert report.ok, report.summary()
+    # the chart shaped those decisions: without its inputs the replayed plans differ from the recorded ones
+    bare = _replay(Recording(rec.frames, [r for r in rec.records if r["kind"] != "chart"]))
+    assert not bare.ok and bare.plan_mismatches > 0, bare.summary()
+
+
+def test_the_chart_file_is_replayed_at_its_recorded_content(charted, tmp_path):
+    """The chart file changed on disk after the session (the islet removed): the replay uses the content the
+    companion read, so it still reproduces the recorded decisions."""
+    (charted / "chart.geojson").write_text(json.dumps({"type": "FeatureCollection", "features": []}))
+    report = _replay(_load(charted))
+    assert report.ok and report.chart_obstacles == 2, report.summary()

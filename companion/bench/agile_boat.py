@@ -1,8 +1,8 @@
 """A boat the companion has never seen: identify it over MAVLink, then sail a square with each model.
 
-    python -m companion.bench.agile_boat --out out/agile [--speedup 5] [--side 400]
+    python -m companion.bench.agile_boat --out out/agile [--speedup 3] [--side 400] [--runs 3]
 
-Long (about half an hour wall at speed-up 5), so not in ``companion bench``; its figures are in
+Long (about 40 minutes wall at speed-up 3), so not in ``companion bench``; its figures are in
 docs/boat.md. Every part is a real process over real TCP, as on a boat:
 
 1. ``companion sitl`` with the hull of config/sitl_boats/agile.yaml (turn rates ten times the bundled
@@ -67,9 +67,11 @@ def _items(lat0: float, lon0: float, points_ne, speed_mps: float | None) -> list
     return items
 
 
-def _operator(gcs: GroundStation, points_ne, speed_mps: float | None, ready_text: str) -> tuple[float, float]:
+def _operator(gcs: GroundStation, points_ne, speed_mps: float | None, ready_text: str
+              ) -> tuple[tuple[float, float], float | None]:
     """Upload the mission (points around the boat's position), wait for the companion to have it, arm,
-    MANUAL. Returns home (lat, lon)."""
+    MANUAL; re-select the mode when the companion asks for it (it saw the selection before it was ready).
+    Returns home (lat, lon) and the autopilot time of the engagement (None: not seen within 120 s)."""
     clock = time.monotonic
     hb = gcs.wait(clock, lambda m: m.get_type() == "GLOBAL_POSITION_INT" and m.get_srcSystem() == 1, 60.0,
                   "the autopilot's position")
@@ -80,7 +82,26 @@ def _operator(gcs: GroundStation, points_ne, speed_mps: float | None, ready_text
     gcs.arm()
     gcs.wait(clock, lambda m: m.get_type() == "COMMAND_ACK" and m.command == 400, 10.0, "the arming ack")
     gcs.set_mode("MANUAL")
-    return home
+    t_boot, end, reselects = 0.0, time.monotonic() + 120.0, 0
+    while time.monotonic() < end:
+        for m in gcs.pump(0.0):
+            if m.get_type() == "GLOBAL_POSITION_INT" and m.get_srcSystem() == 1:
+                t_boot = m.time_boot_ms / 1000.0
+            elif m.get_type() == "STATUSTEXT" and m.get_srcComponent() == 191:
+                if "engaged" in m.text and "disengaged" not in m.text:
+                    return home, t_boot
+                if "re-select" in m.text and reselects < 3:
+                    reselects += 1
+                    print(f"operator: the companion asks to re-select the mode ({m.text!r}): HOLD, then MANUAL",
+                          flush=True)
+                    gcs.set_mode("HOLD")
+                    t_hold = time.monotonic()
+                    while time.monotonic() - t_hold < 3.0:
+                        gcs.pump(0.0)
+                        time.sleep(0.05)
+                    gcs.set_mode("MANUAL")
+        time.sleep(0.02)
+    return home, None
 
 
 def identify(out: Path, speedup: float, env0: dict, resume: Path | None = None) -> Path:
@@ -93,8 +114,17 @@ def identify(out: Path, speedup: float, env0: dict, resume: Path | None = None) 
     ident = None
     # the link's fixed 3 rad/s plausibility bound would reject this hull's telemetry (issue 16: bounds from
     # the vessel model are the link's part); raised for the trial
+    # the actuator rate limits are vessel data the operator enters (not identified): the hull's servo rate over
+    # its full deflection and 1 / its throttle lag, as `identify --sitl` takes them from the SITL config; without
+    # them the vessel file says 1.0 /s rudder (the hull's servo does 0.67 /s) and the BC-MPC, planning turns the
+    # rudder cannot make, missed the second corner by 40-45 m in lock-step
+    from sitl.boat import load_boat_config
+
+    act = load_boat_config(CONFIG_DIR / AGILE).actuators
     companion_cfg = out / "identify-companion.yaml"
-    companion_cfg.write_text("link:\n  max_yaw_rate_rps: 8.0\n")
+    companion_cfg.write_text("link:\n  max_yaw_rate_rps: 8.0\nidentification:\n  actuators: {throttle_rate_per_s: "
+                             f"{1.0 / act.throttle_time_constant_s:.4f}, rudder_rate_per_s: "
+                             f"{act.max_rudder_rate_dps / act.max_rudder_deg:.4f}}}\n")
     try:
         time.sleep(3.0)
         ident = _start([sys.executable, "-m", "companion.cli", "identify", "--mavlink", f"tcp:127.0.0.1:{comp_port}",
@@ -119,12 +149,12 @@ def identify(out: Path, speedup: float, env0: dict, resume: Path | None = None) 
 
 
 def sail(out: Path, name: str, vessel: Path, speedup: float, side_m: float, speed_mps: float, env0: dict,
-         max_sim_s: float, accept_m: float) -> dict:
+         max_sim_s: float, accept_m: float, lookahead_m: float = 100.0) -> dict:
     """Sail the square with ``vessel``; a corner counts as reached within ``accept_m`` (the acceptance radius
     ``companion run`` gives a waypoint without its own: link.default_acceptance_radius_m)."""
     gcs_port, comp_port = free_local_port(), free_local_port()
     extra = ("link:\n  max_yaw_rate_rps: 8.0\nautonomy:\n  clock: autopilot\n"
-             f"  log_path: {out / f'{name}-autonomy.jsonl'}\n")
+             f"  log_path: {out / f'{name}-autonomy.jsonl'}\nbcmpc:\n  lookahead_m: {lookahead_m}\n")
     user = _user_config(out, f"sail-{name}", gcs_port, comp_port, extra)
     env = dict(env0, COMPANION_CONFIG=str(user))
     sim = _start([sys.executable, "-m", "companion.cli", "sitl", "--speedup", str(speedup)], env, out / f"{name}-sitl.log")
@@ -138,10 +168,9 @@ def sail(out: Path, name: str, vessel: Path, speedup: float, side_m: float, spee
                       "--vessel", str(vessel)], env, out / f"{name}-run.log")
         gcs = _ground_station(gcs_port)
         gcs.wait(time.monotonic, lambda m: m.get_type() == "HEARTBEAT" and m.get_srcSystem() == 1, 300.0, "autopilot")
-        lat0, lon0 = _operator(gcs, square, speed_mps, "CMP: ready")  # armed before the cue: never engages
+        (lat0, lon0), t_engaged = _operator(gcs, square, speed_mps, "CMP: ready")  # armed before the cue: no
         import pymap3d
 
-        t_engaged = None
         while True:
             for m in gcs.pump(0.0):
                 if m.get_type() == "GLOBAL_POSITION_INT" and m.get_srcSystem() == 1:
@@ -164,14 +193,43 @@ def sail(out: Path, name: str, vessel: Path, speedup: float, side_m: float, spee
         if run is not None:
             stop_process(run)
         stop_process(sim)
-    closest = [min((math.hypot(n - wn, e - we) for _, n, e in track), default=math.inf) for wn, we in square]
-    order_ok = _all_reached(track, square, accept_m)
+    closest = closest_in_order(track, square)
+    order_ok = all(c <= accept_m for c in closest)
     res = {"vessel": str(vessel), "closest_m": [round(c, 1) for c in closest], "acceptance_radius_m": accept_m,
-           "all_reached_in_order": order_ok,
+           "all_reached_in_order": order_ok, "lookahead_m": lookahead_m,
            "simulated_s": round(track[-1][0] - track[0][0], 1) if track else 0.0,
-           "companion_texts": texts[-12:]}
-    print(f"{name}: closest approach per waypoint {res['closest_m']} m; all reached in order: {order_ok}", flush=True)
+           "disengaged": [t for t in texts if "disengaged" in t],
+           "companion_texts": texts[-12:],
+           "track": _thin(track)}
+    print(f"{name}: closest approach per waypoint, in order {res['closest_m']} m; all within {accept_m:g} m: "
+          f"{order_ok}; {res['simulated_s']} s simulated{'; ' + res['disengaged'][0] if res['disengaged'] else ''}",
+          flush=True)
     return res
+
+
+def closest_in_order(track, waypoints) -> list[float]:
+    """Each waypoint's closest approach, in order: waypoint k's is looked for from the instant of the
+    closest approach to waypoint k-1 on (inf when the track ends first)."""
+    out, start = [], 0
+    for wn, we in waypoints:
+        d = [math.hypot(n - wn, e - we) for _, n, e in track[start:]]
+        if not d:
+            out.append(math.inf)
+            continue
+        i = min(range(len(d)), key=d.__getitem__)
+        out.append(d[i])
+        start += i
+    return out
+
+
+def _thin(track, every_s: float = 1.0) -> list[tuple[float, float, float]]:
+    """The track at about one sample per ``every_s`` (for the figure)."""
+    out, t_next = [], -math.inf
+    for t, n, e in track:
+        if t >= t_next:
+            out.append((round(t, 1), round(n, 1), round(e, 1)))
+            t_next = t + every_s
+    return out
 
 
 def _all_reached(track, square, radius_m: float) -> bool:
@@ -180,6 +238,44 @@ def _all_reached(track, square, radius_m: float) -> bool:
         if k < len(square) and math.hypot(n - square[k][0], e - square[k][1]) < radius_m:
             k += 1
     return k == len(square)
+
+
+def figure(results: dict, path: Path, side_m: float) -> None:
+    """The tracks of every sailing run, default model and fitted model side by side, with the square and the
+    acceptance circles."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    square = [(0.0, 0.0), (side_m, 0.0), (side_m, side_m), (0.0, side_m), (0.0, 0.0)]
+    titles = {"default": "default model (the bundled boat's)", "fitted": "model fitted over MAVLink"}
+    titles.update(results.get("figure_titles", {}))
+    names = [n for n in titles if any(k.startswith(n + "-") for k in results)]
+    fig, axes = plt.subplots(1, len(names), figsize=(6 * len(names), 6), sharex=True, sharey=True, squeeze=False)
+    for ax, name in zip(axes[0], names, strict=True):
+        title = titles[name]
+        ax.plot([e for _, e in square], [n for n, _ in square], "k--", lw=0.8, label="mission")
+        runs = sorted(k for k in results if k.startswith(name + "-"))
+        for k in runs:
+            r = results[k]
+            ax.plot([e for _, _, e in r["track"]], [n for _, n, _ in r["track"]], lw=1.2,
+                    label=f"run {k.split('-')[-1]}: " + " / ".join(f"{c:.0f}" for c in r["closest_m"]) + " m"
+                    + (" (all within)" if r["all_reached_in_order"] else ""))
+        for n, e in square[1:]:
+            radius = results[runs[0]]["acceptance_radius_m"] if runs else 10.0
+            ax.add_patch(plt.Circle((e, n), radius, fill=False, color="r", lw=0.8))
+        ax.set_title(title)
+        ax.set_xlabel("east (m)")
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="center")
+    axes[0][0].set_ylabel("north (m)")
+    fig.suptitle("agile hull (10x turn rates), 400 m square at 5 m/s, companion run over real processes; "
+                 "closest approach per waypoint in order, circles = acceptance radius", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -191,17 +287,28 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--max-sim", type=float, default=900.0, help="simulated seconds per sailing run")
     p.add_argument("--model", type=Path, default=None, help="skip the identification, sail with this model")
     p.add_argument("--resume", type=Path, default=None, help="resume the identification from this log")
+    p.add_argument("--runs", type=int, default=3, help="sailing runs per vessel model")
+    p.add_argument("--lookahead", type=float, default=100.0, help="BC-MPC LOS lookahead for the sailing runs, m")
+    p.add_argument("--models", default="default,fitted", help="which models to sail (default,fitted)")
+    p.add_argument("--figure-from", type=Path, default=None, help="only draw the figure of this results.json")
     args = p.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.figure_from is not None:
+        figure(json.loads(args.figure_from.read_text()), args.out / "agile_square.png", args.side)
+        return 0
     env0 = {k: v for k, v in os.environ.items() if k != "COMPANION_CONFIG"}
     wall0 = time.monotonic()
     model = args.model or identify(args.out, args.speedup, env0, args.resume)
     results = {"identify_wall_s": round(time.monotonic() - wall0, 1), "model": str(model)}
     accept_m = load_link_config().default_acceptance_radius_m
-    for name, vessel in (("default", CONFIG_DIR / "vessels" / "sitl_boat.yaml"), ("fitted", model)):
-        results[name] = sail(args.out, name, vessel, args.speedup, args.side, args.speed, env0, args.max_sim,
-                             accept_m)
+    vessels = {"default": CONFIG_DIR / "vessels" / "sitl_boat.yaml", "fitted": model}
+    for k in range(1, args.runs + 1):  # interleaved, so a change of the machine's load hits both models
+        for name in args.models.split(","):
+            results[f"{name}-{k}"] = sail(args.out, f"{name}-{k}", vessels[name], args.speedup, args.side,
+                                          args.speed, env0, args.max_sim, accept_m, args.lookahead)
+            (args.out / "results.json").write_text(json.dumps(results, indent=2))
     (args.out / "results.json").write_text(json.dumps(results, indent=2))
+    figure(results, args.out / "agile_square.png", args.side)
     print(json.dumps({k: v for k, v in results.items() if k in ("identify_wall_s",)}))
     return 0
 

@@ -55,9 +55,3 @@ characterisation:
   tol_u_mps: 0.3
   tol_u_rel: 0.03
   tol_r_rps: 0.015
-# Actuator rate limits written into the vessel file: vessel data, not identified (Paper F eqs. 7-8 use them).
-# For a MAVLink vessel (`--mavlink`) enter your boat's: rudder = servo rate / full deflection (per s), throttle =
-# 1 / its lag (per s). `--sitl` takes them from the SITL boat's config instead.
-actuators:
-  throttle_rate_per_s: 0.5
-  rudder_rate_per_s: 1.0

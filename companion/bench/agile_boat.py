@@ -121,15 +121,15 @@ def identify(out: Path, speedup: float, env0: dict, resume: Path | None = None) 
     from sitl.boat import load_boat_config
 
     act = load_boat_config(CONFIG_DIR / AGILE).actuators
+    rates = ["--rudder-rate", f"{act.max_rudder_rate_dps / act.max_rudder_deg:.4f}",
+             "--throttle-rate", f"{1.0 / act.throttle_time_constant_s:.4f}"]
     companion_cfg = out / "identify-companion.yaml"
-    companion_cfg.write_text("link:\n  max_yaw_rate_rps: 8.0\nidentification:\n  actuators: {throttle_rate_per_s: "
-                             f"{1.0 / act.throttle_time_constant_s:.4f}, rudder_rate_per_s: "
-                             f"{act.max_rudder_rate_dps / act.max_rudder_deg:.4f}}}\n")
+    companion_cfg.write_text("link:\n  max_yaw_rate_rps: 8.0\n")
     try:
         time.sleep(3.0)
         ident = _start([sys.executable, "-m", "companion.cli", "identify", "--mavlink", f"tcp:127.0.0.1:{comp_port}",
                         "--grid", "quick", "--i-am-on-open-water", "--out", str(model), "--save-log",
-                        str(out / "identify.npz"), "--engage-timeout", "600"]
+                        str(out / "identify.npz"), "--engage-timeout", "600", *rates]
                        + (["--resume", str(resume)] if resume else []),
                        dict(env0, COMPANION_CONFIG=str(companion_cfg)), out / "identify.log")
         gcs = _ground_station(gcs_port)

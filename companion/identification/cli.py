@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -75,6 +76,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --mavlink to the bundled SITL, or --from-log of a log of it: also run the "
                              "lock-step validation run and the characterisation check of --sitl")
     parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="identification config YAML")
+    parser.add_argument("--rudder-rate", type=float, default=None, metavar="PER_S",
+                        help="the boat's rudder rate limit for the vessel file (vessel data, not identified): servo "
+                             "rate / full deflection, per s (default 1.0; --sitl: from the SITL boat)")
+    parser.add_argument("--throttle-rate", type=float, default=None, metavar="PER_S",
+                        help="the boat's throttle rate limit for the vessel file: 1 / its lag, per s (default 0.5; "
+                             "--sitl: from the SITL boat)")
     parser.add_argument("--boat-config", type=Path, default=None, help="SITL boat YAML (default config/sitl_boat.yaml)")
     parser.add_argument("--out", type=Path, default=None,
                         help="vessel file to write (default config/vessels/sitl_boat.yaml; required with --mavlink)")
@@ -125,6 +132,13 @@ def main(args: argparse.Namespace) -> int:
         cfg = dataclasses.replace(cfg, actuators=ActuatorLimits(
             throttle_rate_per_s=round(1.0 / act.throttle_time_constant_s, 4),
             rudder_rate_per_s=round(act.max_rudder_rate_dps / act.max_rudder_deg, 4)))
+
+    for name in ("rudder_rate", "throttle_rate"):
+        v = getattr(args, name)
+        if v is not None:
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"--{name.replace('_', '-')} must be a positive number of full ranges per s, got {v}")
+            cfg = dataclasses.replace(cfg, actuators=dataclasses.replace(cfg.actuators, **{f"{name}_per_s": v}))
 
     t0 = time.perf_counter()
     if args.mavlink:

@@ -15,6 +15,7 @@ from companion.identification import cli
 from companion.identification.experiment import run_experiment
 from companion.identification.pipeline import fit_model
 from companion.identification.validation import holdout_split, segment_runs, validate_segments
+from companion.model.vessel_model import load_vessel_model
 
 from .synthetic import FirstOrderVessel
 from .test_pipeline import REDUCED, _cfg
@@ -73,8 +74,11 @@ def test_from_log_reports_the_held_out_validation_not_a_simulator_run(log, tmp_p
     parser = argparse.ArgumentParser()
     cli.add_arguments(parser)
     args = parser.parse_args(["--from-log", str(tmp_path / "log.npz"), "--config", str(conf),
-                              "--out", str(tmp_path / "v.yaml")])
+                              "--out", str(tmp_path / "v.yaml"), "--rudder-rate", "0.6667", "--throttle-rate", "1.6667"])
     assert cli.main(args) == 0
+    # the boat's actuator rates (vessel data the operator gives) are what the vessel file carries
+    act = load_vessel_model(tmp_path / "v.yaml").params.actuators
+    assert (act.rudder_rate_per_s, act.throttle_rate_per_s) == (0.6667, 1.6667)
     out = capsys.readouterr().out
     assert "held-out validation on the recorded log" in out and "validation (slight sea" not in out
     doc = yaml.safe_load((tmp_path / "v.yaml").read_text())["identification"]

@@ -604,6 +604,8 @@ class AutonomyCore:
                 self.mid.next_run_s = -math.inf  # re-plan on the new nominal at the next release
             return
         m = self._mission
+        if self.follows_active_leg and self.follower.mission is m:
+            self.follower.advance_to(state)  # a waypoint the boat is at (the start) is passed: no one leg back to it
         idx = max(self.follower.index, 0)
         if idx < len(m.waypoints):
             # lead-in: the path particle waits while the boat accelerates to the leg speed at the reference

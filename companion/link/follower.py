@@ -52,7 +52,8 @@ class WaypointFollower:
         """Continue the current leg from where the boat is (e.g. after a re-engagement)."""
         self._leg_start = (state.north_m, state.east_m)
 
-    def update(self, state: VesselState) -> FollowerOutput:
+    def advance_to(self, state: VesselState) -> int:
+        """The mission progress at the boat's position (no command): the active waypoint index."""
         m = self.mission
         if m is None:
             raise RuntimeError("follower has no mission")
@@ -61,6 +62,11 @@ class WaypointFollower:
         # a waypoint is passed inside its acceptance radius or past the bisector of its turn (planning.progress)
         prog = advance(m.waypoints, self.index, self._leg_start, (state.north_m, state.east_m))
         self.index, self._leg_start = prog.index, prog.leg_start_ne
+        return self.index
+
+    def update(self, state: VesselState) -> FollowerOutput:
+        m = self.mission
+        self.advance_to(state)
         course = state.cog_rad if state.sog_mps > 1.0 else state.heading_rad
         if self.index >= len(m.waypoints):
             return FollowerOutput(0.0, course, ActuatorCommand(0.0, 0.0), 0.0, -1, True)

@@ -290,6 +290,7 @@ class AutonomyCore:
         self._high_held: str | None = None  # why a new high-level plan waits (stand-on), None: adopted
         self._port_stand_on_course: float | None = None  # Rule 17(c): no port turn from it (None: free)
         self._port_so_ids: set = set()  # tracks stood on for that crossed from port (Rule 17(c))
+        self._head_on_course: float | None = None  # Rule 14(a): no port turn from it before the HO vessel passes
         self.mid = None
         if cfg.layers in ("mid", "full"):  # its own interpreter, evaluated at the mid level's instants (Paper I)
             mid_cfg = load_mid_level_config(config_dir / cfg.mid_level_file)
@@ -539,6 +540,7 @@ class AutonomyCore:
         self._tracks = tracks
         update = self.colregs.update(at_time(own, now), tracks)
         self._rule17_port(update, own)
+        self._rule14_port(update, own, now)
         if self._high_held is not None and not update.stand_on_ids() and self.engaged:
             self._high_held = None  # the stand-on is over: the held plan becomes the nominal, joined where we are
             self._status(reporting.NOTICE, "high level: held plan adopted (stand-on over)", now)
@@ -576,6 +578,23 @@ class AutonomyCore:
             self._port_stand_on_course = own.cog_rad
         if hasattr(self.short_term, "no_port_turn_from"):
             self.short_term.no_port_turn_from = self._port_stand_on_course
+
+    def _rule14_port(self, update: ColregsUpdate, own: VesselState, now: float) -> None:
+        """Rule 14(a) for the short-term layer: while a vessel is labelled HO the own ship does not turn to port
+        of the course she held as the head-on began before that vessel is passed, i.e. until the CPA plus the
+        exit window of the HO state (Paper I Table 2: t_CPA -20 s), so the return to the path after the
+        starboard alteration waits for the pass."""
+        after_s = -self.colregs.config.criteria("HO").t_cpa_exit_s[0]
+        t_pass = [s.t_cpa_s for s in update.situations.values()
+                  if s.label is Situation.HO and math.isfinite(s.t_cpa_s)]
+        if not t_pass:
+            self._head_on_course = None
+        elif self._head_on_course is None:  # the course held: the reference followed (smooth), else the COG
+            ref = self.last_reference
+            self._head_on_course = ref.course_rad if ref is not None else own.cog_rad
+        if hasattr(self.short_term, "no_port_turn_head_on"):
+            self.short_term.no_port_turn_head_on = None if not t_pass else \
+                (self._head_on_course, now + max(t_pass) + after_s)
 
     # -- mission legs -----------------------------------------------------------------------------------
 

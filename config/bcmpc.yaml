@@ -31,6 +31,7 @@ bcmpc:
   period_s: 5.0  # iteration period (0.2 Hz in the papers)
   max_speed_factor: 1.25  # speed reference at most this x the desired trajectory's speed, unless only faster candidates stay out of collision
   rule17_port_tolerance_rad: 0.03  # Rule 17(c): port change of the desired course allowed while standing on (the course overshoots a step by ~5 deg, the score's deadband)
+  rule14_port_tolerance_rad: 0.03  # Rule 14(a): port change of the desired course allowed from the course held as a head-on began, until that vessel is passed (her CPA + the 20 s HO exit window)
 
 # Which short-term layer the companion and the scenario runner use (bcmpc | dw).
 short_term:

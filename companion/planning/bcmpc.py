@@ -88,6 +88,9 @@ class BcmpcConfig:
                                         "unless only faster candidates stay out of collision")
     rule17_port_tolerance_rad: float = param(0.0873, min=0.0, max=1.0,
                                              doc="Rule 17(c): port course change allowed while standing on")
+    rule14_port_tolerance_rad: float = param(0.03, min=0.0, max=1.0,
+                                             doc="Rule 14(a): port course change allowed before a head-on vessel "
+                                                 "is passed")
 
     def __post_init__(self):
         n = len(self.step_times_s)
@@ -237,6 +240,11 @@ class BranchingCourseMpc:
         #: a crossing with a vessel on her port side; candidates turning to port of it are then dropped
         #: whenever a candidate that does not stays out of every collision region
         self.no_port_turn_from: float | None = None
+        #: Rule 14(a): set to (the course she held as the head-on began, rad; the time the head-on vessel is
+        #: passed, s) while a vessel labelled HO has not passed; candidates whose desired course goes to port
+        #: of that course before that time are then dropped whenever a candidate that does not stays out of
+        #: every collision region (the return to the path waits until the other vessel is passed)
+        self.no_port_turn_head_on: tuple[float, float] | None = None
         #: the trajectory whose speed bounds the speed reference (the core sets its nominal one: the mission or
         #: high-level plan, so a mid-level plan catching up at speed is not a licence); None: the one followed
         self.speed_reference_of: DesiredTrajectory | None = None
@@ -477,6 +485,13 @@ class BranchingCourseMpc:
         ``course_rad`` anywhere on the horizon (Rule 17(c))."""
         return (wrap_pi(tree.chi_d - course_rad) < -self.config.rule17_port_tolerance_rad).any(axis=1)
 
+    def port_turns_before(self, tree: _Tree, course_rad: float, until_s: float) -> np.ndarray:
+        """(K,) True for candidates whose desired course goes more than the Rule 14 tolerance to port of
+        ``course_rad`` at a sample time before ``until_s`` (Rule 14(a): a head-on vessel not yet passed)."""
+        before = tree.times < until_s
+        port = wrap_pi(tree.chi_d[:, before] - course_rad) < -self.config.rule14_port_tolerance_rad
+        return port.any(axis=1)
+
     # -- iteration ----------------------------------------------------------
     def step(self, own: VesselState, tracks, traj: DesiredTrajectory, time_s: float) -> BcmpcResult:
         """One BC-MPC iteration at ``time_s``: returns the chosen plan (eq. 26 / Paper H eq. 3)."""
@@ -505,6 +520,10 @@ class BranchingCourseMpc:
         if self.no_port_turn_from is not None:
             port = self.port_turns(tree, self.no_port_turn_from)
             if (valid & ~port & ~collide).any():  # "if the circumstances of the case admit" (Rule 17(c))
+                valid = valid & ~port
+        if self.no_port_turn_head_on is not None:
+            port = self.port_turns_before(tree, *self.no_port_turn_head_on)
+            if (valid & ~port & ~collide).any():  # Rule 14(a): each alters her course to starboard
                 valid = valid & ~port
         masked = np.where(valid, cost, np.inf)
         chosen = int(np.argmin(masked))

@@ -515,7 +515,10 @@ class BranchingCourseMpc:
         if not valid.any():  # cannot happen with the zero sample, but never return nothing
             valid = np.ones_like(valid)
         fast = tree.u_d.max(axis=1) > self.speed_cap(traj, time_s) + 1e-9
-        if (valid & ~fast & ~collide).any():  # catching up with p_d(t) never at any speed (Paper F eq. 23 sat)
+        # catching up with p_d(t) never at any speed (Paper F eq. 23 sat): faster only when that alone stays out of
+        # every collision region; when every candidate enters one, speed buys nothing (it chose 13 m/s for p_d)
+        slow_free, fast_free = (valid & ~fast & ~collide).any(), (valid & fast & ~collide).any()
+        if (slow_free or not fast_free) and (valid & ~fast).any():
             valid = valid & ~fast
         if self.no_port_turn_from is not None:
             port = self.port_turns(tree, self.no_port_turn_from)

@@ -168,3 +168,13 @@ def test_speed_cap_follows_the_nominal_route_not_a_fast_plan_to_catch_up():
     assert planner.speed_cap(fast, 0.0) == pytest.approx(CFG.max_speed_factor * 5.0)
     res = planner.step(VesselState(0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0), [], fast, 0.0)
     assert max(res.plan.reference(float(t)).speed_mps for t in np.arange(0.0, 80.0)) <= 6.25 + 1e-9
+
+
+def test_speed_cap_holds_when_every_candidate_enters_a_collision_region():
+    """300 m behind p_d(t) with a vessel on top of us (every candidate inside her collision region): speed buys
+    no way out, so the cap holds (it chose 13.3 m/s on a 5 m/s trajectory, the demo's speed spikes)."""
+    own = VesselState(0.0, -300.0, 0.0, 5.0, 0.0, 0.0, 0.0)
+    planner = BranchingCourseMpc(CFG, MODEL)
+    res = planner.step(own, [Track(1, 0.0, -300.0, 0.0, 5.0, 0.0)], TRAJ, 0.0)
+    assert res.all_in_collision
+    assert max(res.plan.reference(float(t)).speed_mps for t in np.arange(0.0, 80.0)) <= planner.speed_cap(TRAJ, 0.0)

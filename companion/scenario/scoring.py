@@ -175,6 +175,7 @@ class Measures:
     stand_on_course_deg: float | None  # largest course change while standing on (Rule 17 only)
     stand_on_speed_frac: float | None
     stand_on_until_s: float | None
+    port_turn_deg: float = 0.0      # largest course change to port in [t_0, t_c] while a risk of collision exists
 
 
 @dataclass(frozen=True)
@@ -327,7 +328,13 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
     win = slice(0, kc + 1)
     dchi = np.degrees(wrap_pi(own[win, 2] - chi0))
     du = np.abs(own[win, 3] - u0) / max(u0, 1e-6)
+    # a port turn counts while there is a risk of collision (Rules 14(a), 17(c): "so as to involve risk of
+    # collision"): the CPA ahead and predicted closer than action_required_d_cpa_m at that sample (true states),
+    # not a route's bend with the other vessel a kilometre off after she turned away
+    d_cpa_k = distance_at(dp_n[win], dp_e[win], dv_n[win], dv_e[win], np.maximum(t_cpa_pred[win], 0.0))
+    risk = (t_cpa_pred[win] >= 0.0) & (d_cpa_k < cfg.action_required_d_cpa_m)
     max_stbd, max_port = float(max(dchi.max(), 0.0)), float(max(-dchi.min(), 0.0))
+    port_risk = float(max(-dchi[risk].min(), 0.0)) if risk.any() else 0.0
     max_du = float(du.max())
     acted = (np.abs(dchi) >= cfg.onset_course_deg) | (du >= cfg.onset_speed_frac)
     ka = int(np.argmax(acted)) if acted.any() else None
@@ -350,7 +357,7 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
                  onset_s=onset_s, onset_range_m=onset_r, onset_t_cpa_s=onset_tc, max_starboard_deg=max_stbd,
                  max_port_deg=max_port, max_speed_change_frac=max_du, crossed_ahead_m=crossed,
                  passed_to_port=beta_c < 0.0, stand_on_course_deg=so_course, stand_on_speed_frac=so_speed,
-                 stand_on_until_s=so_until)
+                 stand_on_until_s=so_until, port_turn_deg=port_risk)
     rules = _rules(enc, m, safety, u0, cfg)
     return EncounterScore(target=index, name=name or f"target {index}", encounter=enc, safety=safety,
                           rules=rules, measures=m)
@@ -394,10 +401,10 @@ def _rules(enc: Encounter, m: Measures, safety: float, u0: float, cfg: ScoringCo
         out.append(_combine("8", 1.0, {"delay": (delay, cfg.w_delay),
                                        "apparent": (_apparent(m, cfg, any_side), cfg.w_apparent)}, []))
     if enc is Encounter.HEAD_ON:
-        p_port = _ramp(m.max_port_deg, cfg.port_deadband_deg, cfg.port_full_deg)
+        p_port = _ramp(m.port_turn_deg, cfg.port_deadband_deg, cfg.port_full_deg)
         serious = list(collision)
         if p_port >= 1.0:
-            serious.append(f"port turn of {m.max_port_deg:.0f} deg in a head-on (Rule 14(a))")
+            serious.append(f"port turn of {m.port_turn_deg:.0f} deg in a head-on (Rule 14(a))")
         out.append(_combine("14", safety, {
             "delay": (_delay(m, cfg), cfg.w_delay),
             "apparent": (_apparent(m, cfg, m.max_starboard_deg), cfg.w_apparent),
@@ -420,10 +427,10 @@ def _rules(enc: Encounter, m: Measures, safety: float, u0: float, cfg: ScoringCo
         terms = {"course_kept": (p_c, cfg.w_stand_on_course), "speed_kept": (p_u, cfg.w_stand_on_speed)}
         serious = list(collision)
         if enc is Encounter.STAND_ON:  # Rule 17(c): not to port for a vessel on her own port side
-            p_port = _ramp(m.max_port_deg, cfg.port_deadband_deg, cfg.port_full_deg)
+            p_port = _ramp(m.port_turn_deg, cfg.port_deadband_deg, cfg.port_full_deg)
             terms["port_turn"] = (p_port, cfg.w_stand_on_port)
             if p_port >= 1.0:
-                serious.append(f"stand-on turned {m.max_port_deg:.0f} deg to port towards a vessel on her "
+                serious.append(f"stand-on turned {m.port_turn_deg:.0f} deg to port towards a vessel on her "
                                "port side (Rule 17(c))")
         out.append(_combine(enc.rule, safety, terms, serious))
     return tuple(out)

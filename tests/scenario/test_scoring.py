@@ -67,6 +67,19 @@ def test_head_on_port_turn_scores_low_and_is_serious():
     assert s.by_rule("8").score >= 0.9
 
 
+def test_head_on_port_turn_once_she_has_turned_away_is_no_rule_14_port_turn():
+    """The demo's O3: the head-on vessel turns away (60 deg to her starboard at 30 s), the risk is gone (predicted
+    d_CPA above 900 m), and later own ship's route bends 40 deg to port with her 1.4 km off at the CPA: Rule 14(a)
+    applies "so as to involve risk of collision", so this is no port turn for the score (still a change for
+    Rule 8); the same bend with her still coming on is."""
+    away = Mover(HEAD_ON.north_m, HEAD_ON.east_m, HEAD_ON.course_deg, HEAD_ON.speed_mps, turns=(Turn(30.0, 60.0),))
+    bend = own(Turn(120.0, -40.0))
+    s = score_encounter(T, sample(bend), sample(away), CFG, encounter=Encounter.HEAD_ON)
+    assert s.measures.action_required and s.measures.max_port_deg > 39.0 and s.measures.port_turn_deg < 1.0
+    assert not s.serious and s.measures.r_cpa_m > 1000.0
+    assert score_encounter(T, sample(bend), sample(HEAD_ON), CFG).serious
+
+
 def test_head_on_small_port_wander_inside_the_deadband_is_not_penalised():
     s = score_encounter(T, sample(own(Turn(10.0, -3.0, 1.0), Turn(40.0, 43.0))), sample(HEAD_ON), CFG)
     assert s.by_rule("14").penalties["port_turn"] == 0.0 and not s.serious

@@ -63,9 +63,13 @@ def test_head_on_ends_without_collision_port_to_port():
     # the same scenario and seed give the same run (lock-step, deterministic)
     log2 = run(scenario_from_mapping(HEAD_ON), progress=False)
     assert (log2.own == log.own).all()
-    if score["serious"]:  # open finding (issue 14): the BC-MPC alone, eq. 23 literal + the 1.25x speed cap
-        pytest.xfail("open finding (issue 14): with Paper F eq. 23 and the 1.25x speed cap the BC-MPC alone turns "
-                     "24 deg to port in this head-on (Rule 14 score 0); passed port to port at 107 m")
+    # Rule 14: no port turn before the pass (the return to the path waits until the vessel is passed; it used to
+    # turn 24 deg to port at the CPA); the rest of the score is the short-term layer's late onset and 110 m pass
+    enc = score["encounters"][0]
+    r14 = next(r for r in enc["rules"] if r["rule"] == "14")
+    assert not score["serious"] and r14["penalties"]["port_turn"] == 0.0
+    assert enc["measures"]["max_port_deg"] < 2.0 and enc["measures"]["max_starboard_deg"] > 20.0
+    assert r14["score"] >= 0.25
 
 
 def test_course_reversal_count():

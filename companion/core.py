@@ -296,6 +296,7 @@ class AutonomyCore:
         domain = getattr(self.short_term.config, "domain", None) or ShipDomain()
         self.stand_on = StandOnGate(load(config_dir / "colregs.yaml", StandOnConfig, section="stand_on"), domain)
         self._stand_on_held: frozenset = frozenset()  # the tracks the short-term layer plans without (HOLD)
+        self._head_on_course: float | None = None  # Rule 14(a): no port turn from it before the HO vessel passes
         self.mid = None
         if cfg.layers in ("mid", "full"):  # its own interpreter, evaluated at the mid level's instants (Paper I)
             mid_cfg = load_mid_level_config(config_dir / cfg.mid_level_file)
@@ -546,6 +547,7 @@ class AutonomyCore:
         update = self.colregs.update(at_time(own, now), tracks)
         self._rule17_port(update, own)
         self._rule17_phases(update, at_time(own, now), tracks, now)
+        self._rule14_port(update, own, now)
         if self._high_held is not None and not update.stand_on_ids() and self.engaged:
             self._high_held = None  # the stand-on is over: the held plan becomes the nominal, joined where we are
             self._status(reporting.NOTICE, "high level: held plan adopted (stand-on over)", now)
@@ -595,6 +597,23 @@ class AutonomyCore:
         if hasattr(self.short_term, "no_port_turn_from"):
             self.short_term.no_port_turn_from = self._port_stand_on_course
 
+    def _rule14_port(self, update: ColregsUpdate, own: VesselState, now: float) -> None:
+        """Rule 14(a) for the short-term layer: while a vessel is labelled HO the own ship does not turn to port
+        of the course she held as the head-on began before that vessel is passed, i.e. until the CPA plus the
+        exit window of the HO state (Paper I Table 2: t_CPA -20 s), so the return to the path after the
+        starboard alteration waits for the pass."""
+        after_s = -self.colregs.config.criteria("HO").t_cpa_exit_s[0]
+        t_pass = [s.t_cpa_s for s in update.situations.values()
+                  if s.label is Situation.HO and math.isfinite(s.t_cpa_s)]
+        if not t_pass:
+            self._head_on_course = None
+        elif self._head_on_course is None:  # the course held: the reference followed (smooth), else the COG
+            ref = self.last_reference
+            self._head_on_course = ref.course_rad if ref is not None else own.cog_rad
+        if hasattr(self.short_term, "no_port_turn_head_on"):
+            self.short_term.no_port_turn_head_on = None if not t_pass else \
+                (self._head_on_course, now + max(t_pass) + after_s)
+
     # -- mission legs -----------------------------------------------------------------------------------
 
     @property
@@ -623,10 +642,7 @@ class AutonomyCore:
             return
         m = self._mission
         if self.follows_active_leg and self.follower.mission is m:
-            # a waypoint the boat is already at or past (the start waypoint a metre behind her) is no leg: the
-            # active leg from it, continued straight past it, pointed backwards and the first plan turned and
-            # slowed the boat (issue 14). With all legs (mid/high above) it is a 1 m stub and stays.
-            self.follower.update(state)
+            self.follower.advance_to(state)  # a waypoint the boat is at (the start) is passed: no one leg back to it
         idx = max(self.follower.index, 0)
         if idx < len(m.waypoints):
             # lead-in: the path particle waits while the boat accelerates to the leg speed at the reference

@@ -44,6 +44,7 @@ def _run(args) -> int:
     from companion.campaign.executors import default_workers, run_tasks
     from companion.campaign.plan import plan
     from companion.campaign.spec import load_campaign
+    from companion.campaign.stopping import CampaignStopped
     from companion.campaign.store import Store
     from companion.config import ConfigError
 
@@ -68,8 +69,16 @@ def _run(args) -> int:
         if args.dry_run:
             return 0
         workers = args.workers or default_workers()
-        summary = run_tasks(tasks, store, workers=workers, dask=args.dask, progress=not args.no_progress,
-                            limit=args.limit)
+        before = len(done)
+        try:
+            summary = run_tasks(tasks, store, workers=workers, dask=args.dask, progress=not args.no_progress,
+                                limit=args.limit)
+        except CampaignStopped as stop:
+            total, finished = store.counts()
+            print(f"campaign {spec.name} {stop}: {finished - before} runs stored in this session, {finished} of "
+                  f"{total} in {store_path}; the runs in flight were stopped and not stored (their workers "
+                  f"terminated). Run the same command to resume.", file=sys.stderr)
+            return stop.exit_status
         print(f"ran {summary.ran} ({summary.failed} failed) on {summary.executor} with {summary.workers} workers "
               f"in {summary.wall_s:.1f} s", file=sys.stderr)
         total, finished = store.counts()

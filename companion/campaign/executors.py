@@ -14,6 +14,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 
 from companion.campaign.progress import Progress
+from companion.campaign.stopping import exit_with, signals_held, stop_on_signals
 from companion.campaign.store import Store, Task
 from companion.campaign.worker import execute
 
@@ -38,9 +39,27 @@ def _single_thread_env() -> None:
         os.environ.setdefault(var, "1")
 
 
-def _ignore_sigint() -> None:
-    """Workers leave Ctrl-C to the parent, which stops them (a worker would else report it as a result)."""
+def _init_worker(campaign_pid: int) -> None:
+    """Workers leave Ctrl-C to the parent, which stops them (a worker would else report it as a result), and
+    end when the campaign process has ended, however it ended: none outlives the campaign."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    exit_with(campaign_pid)
+
+
+def _stop_workers(ex: ProcessPoolExecutor, grace_s: float = 5.0) -> None:
+    """Terminate the pool's worker processes (the runs in flight are lost, not stored) and wait for them;
+    SIGKILL for any still there after ``grace_s``."""
+    procs = list((getattr(ex, "_processes", None) or {}).values())
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    deadline = time.monotonic() + grace_s
+    for proc in procs:
+        proc.join(max(0.0, deadline - time.monotonic()))
+        if proc.is_alive():
+            proc.kill()
+            proc.join(1.0)
 
 
 def _pool(tasks: list[Task], workers: int, in_flight: int) -> Iterator[dict]:
@@ -50,7 +69,8 @@ def _pool(tasks: list[Task], workers: int, in_flight: int) -> Iterator[dict]:
     _single_thread_env()
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload(["companion.campaign.worker", "companion.scenario.runner", "companion.scenario.report"])
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint) as ex:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
+                             initargs=(os.getpid(),)) as ex:
         todo = iter(tasks)
         running = set()
         try:
@@ -65,11 +85,10 @@ def _pool(tasks: list[Task], workers: int, in_flight: int) -> Iterator[dict]:
                 finished, running = wait(running, return_when=FIRST_COMPLETED)
                 for f in finished:
                     yield f.result()
-        except BaseException:  # Ctrl-C, a closed generator: stop the runs in flight (they are not stored)
+        except BaseException:  # a stop signal, a closed generator: stop the runs in flight (they are not stored)
             for f in running:
                 f.cancel()
-            for proc in list(getattr(ex, "_processes", {}).values()):
-                proc.terminate()
+            _stop_workers(ex)
             ex.shutdown(wait=False, cancel_futures=True)
             raise
 
@@ -86,12 +105,16 @@ def _dask(tasks: list[Task], address: str, workers: int) -> Iterator[dict]:
         client = Client(cluster)
     else:
         client = Client(address)
+    futures = []
     try:
         futures = [client.submit(execute, t, key=f"campaign-run-{t.key}", pure=False) for t in tasks]
         for fut in as_completed(futures):
             yield fut.result()
             fut.release()
-    finally:
+    finally:  # stopped part way: the scheduler drops the runs not finished (a run in flight ends on its worker)
+        pending = [f for f in futures if not f.done()]
+        if pending:
+            client.cancel(pending)
         client.close()
         if cluster is not None:
             cluster.close()
@@ -118,14 +141,19 @@ def run_tasks(tasks: list[Task], store: Store, *, workers: int | None = None, da
     t0 = time.perf_counter()
     ran = failed = 0
     stream = _dask(pending, dask, workers) if dask else _pool(pending, workers, in_flight=2 * workers)
-    try:
-        for res in stream:
-            store.put(res)
-            ran += 1
-            failed += res.get("error") is not None
-            bar.update(error=res.get("error") is not None)
-            if on_result is not None:
-                on_result(res)
-    finally:
-        bar.close()
+    # SIGTERM / SIGINT raise CampaignStopped here: the stream's clean-up stops the workers, the store keeps
+    # every run committed so far (a write is never cut by a signal), the caller says so and exits
+    with stop_on_signals():
+        try:
+            for res in stream:
+                with signals_held():
+                    store.put(res)
+                ran += 1
+                failed += res.get("error") is not None
+                bar.update(error=res.get("error") is not None)
+                if on_result is not None:
+                    on_result(res)
+        finally:
+            stream.close()  # at once, not when the traceback lets the generator go: its workers stop now
+            bar.close()
     return ExecutionSummary("dask" if dask else "pool", workers, ran, failed, skipped, time.perf_counter() - t0)

@@ -125,3 +125,55 @@ def test_the_worst_run_rerun_alone_reproduces_its_numbers(pool_store, tmp_path):
     rerun = json.loads(next(Path(tmp_path).glob("*.json")).read_text())
     assert compare(worst["outcome"], rerun)
     assert rerun["min_distance_m"] == worst["outcome"]["min_distance_m"]
+
+
+def _dask_cli(*args, cwd, log):
+    """A ``dask`` command line (scheduler or worker) as its own process group, with this checkout first on the
+    path (a remote worker needs the package installed; here it is this tree)."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path.cwd()), os.environ.get("PYTHONPATH", "")]),
+           "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    return subprocess.Popen([sys.executable, "-m", "dask", *args], cwd=cwd, env=env, start_new_session=True,
+                            stdout=log, stderr=subprocess.STDOUT)
+
+
+def test_a_remote_dask_scheduler_over_tcp_gives_the_pool_table(pool_store, campaign_file, tmp_path):
+    """A real `dask scheduler` and `dask worker` (subprocesses on localhost, tcp), the campaign through
+    `companion campaign run --dask tcp://127.0.0.1:PORT`: the same outcomes and table as the process pool."""
+    import json
+
+    from distributed import Client
+
+    sched_file = tmp_path / "scheduler.json"
+    procs = []
+    with open(tmp_path / "dask.log", "w") as log:
+        try:
+            procs.append(_dask_cli("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                                   "--scheduler-file", str(sched_file), cwd=tmp_path, log=log))
+            deadline = time.monotonic() + 120
+            while not sched_file.exists() and time.monotonic() < deadline and procs[0].poll() is None:
+                time.sleep(0.2)
+            assert sched_file.exists(), (tmp_path / "dask.log").read_text()
+            address = json.loads(sched_file.read_text())["address"]
+            assert address.startswith("tcp://127.0.0.1:")
+            procs.append(_dask_cli("worker", address, "--nthreads", "1", "--nworkers", "1", "--no-nanny",
+                                   "--no-dashboard", "--local-directory", str(tmp_path / "w"), cwd=tmp_path,
+                                   log=log))
+            with Client(address, timeout=60) as client:
+                client.wait_for_workers(1, timeout=120)
+            store = tmp_path / "r.sqlite"
+            assert companion_main(["campaign", "run", str(campaign_file), "--dask", address, "--store", str(store),
+                                   "--no-progress", "--no-report"]) == 0
+        finally:
+            for p in reversed(procs):
+                if p.poll() is None:
+                    os.killpg(p.pid, signal.SIGTERM)
+            for p in procs:
+                try:
+                    p.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    os.killpg(p.pid, signal.SIGKILL)
+                    p.wait()
+    remote, remote_rows = _outcomes(store)
+    pool, pool_rows = _outcomes(pool_store)
+    assert remote == pool
+    assert outcome_tables(remote_rows, root=tmp_path) == outcome_tables(pool_rows, root=pool_store.parent)

@@ -62,13 +62,17 @@ def _stop_workers(ex: ProcessPoolExecutor, grace_s: float = 5.0) -> None:
             proc.join(1.0)
 
 
+#: modules the pool's fork server imports once, so every worker forks with the lock-step driver loaded
+PRELOAD = ["companion.campaign.worker", "companion.scenario.runner", "companion.scenario.report"]
+
+
 def _pool(tasks: list[Task], workers: int, in_flight: int) -> Iterator[dict]:
     """Process pool with at most ``in_flight`` tasks submitted, so an interrupt leaves little queued work
     behind. Workers fork from a fork server that imported the lock-step driver once (the parent's sys.path,
     so the same code; no threads of the parent are forked)."""
     _single_thread_env()
     ctx = multiprocessing.get_context("forkserver")
-    ctx.set_forkserver_preload(["companion.campaign.worker", "companion.scenario.runner", "companion.scenario.report"])
+    ctx.set_forkserver_preload(PRELOAD)
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
                              initargs=(os.getpid(),)) as ex:
         todo = iter(tasks)

@@ -14,6 +14,13 @@ from typing import Any
 import numpy as np
 
 from companion.campaign.store import Task
+from companion.planning.high_level.cache import PlanCache
+
+#: high-level plans kept in this worker process from run to run, keyed by everything the planner reads (the
+#: mission, chart, vessel model, configuration, start state, current): a campaign's generated cases share the
+#: own ship's start, mission and seed, so a worker solves the high level's OCP once per campaign and not once
+#: per run, and every run gets the plan a solve of its own inputs gives (bit for bit: the same object)
+PLANS = PlanCache(max_plans=16)
 
 #: metrics keys that are outcomes of the run (deterministic for a file, configuration and seed)
 OUTCOME_KEYS = ("scenario", "layer", "sensors", "seed", "duration_s", "collision", "vessels", "min_distance_m",
@@ -76,7 +83,7 @@ def execute(task: Task) -> dict[str, Any]:
                      if cfg.get("bcmpc_config") else None)
             sc = with_overrides(load_scenario(path), seed=task.seed, layer=cfg["layer"], layers=cfg["layers"],
                                 sensors=cfg.get("sensors"))
-            log = run(sc, progress=False, bcmpc_file=bcmpc)
+            log = run(sc, progress=False, bcmpc_file=bcmpc, plan_cache=PLANS)
             m = metrics(log)
             return {"key": task.key, "outcome": outcome_of(m, log), "timing": timing_of(log), "error": None,
                     "worker": worker}

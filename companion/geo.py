@@ -12,9 +12,14 @@ from dataclasses import dataclass
 import numpy as np
 import pymap3d
 
+_PI = np.pi
+_TWO_PI = 2.0 * np.pi
+
 
 def wrap_pi(angle):
     """Wrap an angle (scalar or array, rad) to [-pi, pi)."""
+    if type(angle) is float:  # the common case first: the same float operations as below, without the checks
+        return (angle + _PI) % _TWO_PI - _PI
     if isinstance(angle, np.ndarray):
         return (angle + np.pi) % (2.0 * np.pi) - np.pi
     return float((angle + np.pi) % (2.0 * np.pi) - np.pi)

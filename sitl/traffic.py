@@ -55,7 +55,7 @@ Scenario YAML example::
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from companion.config import from_mapping, param
 from companion.geo import wrap_pi
@@ -269,9 +269,10 @@ class TrafficVessel:
         u_mid = 0.5 * (speed + x.speed_mps)
         ais_on = s.ais_class != "none" and (s.ais_off_after_s is None or t < s.ais_off_after_s)
         state = "turned" if self._turned else "give-way" if self._avoid_course is not None else "cruise"
-        self.truth = replace(x, time_s=t, north_m=x.north_m + u_mid * math.cos(c_mid) * dt_s,
-                             east_m=x.east_m + u_mid * math.sin(c_mid) * dt_s, course_rad=course,
-                             speed_mps=speed, ais_on=ais_on, state=state)
+        # built field by field (dataclasses.replace re-reads the class's fields on every call: 2x slower)
+        self.truth = VesselTruth(t, x.name, x.mmsi, x.ais_class, x.north_m + u_mid * math.cos(c_mid) * dt_s,
+                                 x.east_m + u_mid * math.sin(c_mid) * dt_s, course, speed, x.length_m, x.width_m,
+                                 ais_on, x.behaviour, state)
         return self.truth
 
 

@@ -112,12 +112,15 @@ def run(quick: bool) -> BenchResult:
                 wall = time.perf_counter() - t0
                 got = store.rows()
             inside = sum(r["timing"]["wall_s"] for r in got if r["timing"])
+            cpu = sum(r["timing"].get("cpu_s", 0.0) for r in got if r["timing"])
             outcomes.append({r["key"]: r["outcome"] for r in got})
             rate = summary.ran / wall * 60.0
             base = base or rate
             rows.append({"executor": label, "workers": workers, "runs": summary.ran, "start-up s": startup,
                          "wall s": wall, "runs/min": rate, "scaling vs pool x1": rate / base,
                          "mean run wall s (inside worker)": inside / max(summary.ran, 1),
+                         "mean run CPU s": cpu / max(summary.ran, 1),
+                         "runs' share of worker time": inside / max(wall * workers, 1e-9),
                          "overhead s per task": (wall * workers - inside) / max(summary.ran, 1),
                          "load avg start / end": f"{load0:.1f} / {os.getloadavg()[0]:.1f}"})
         n = 50 if quick else 200

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import socket
 import tempfile
+import time
 import traceback
 from pathlib import Path
 from typing import Any
@@ -83,10 +84,12 @@ def execute(task: Task) -> dict[str, Any]:
                      if cfg.get("bcmpc_config") else None)
             sc = with_overrides(load_scenario(path), seed=task.seed, layer=cfg["layer"], layers=cfg["layers"],
                                 sensors=cfg.get("sensors"))
+            cpu0 = time.process_time()
             log = run(sc, progress=False, bcmpc_file=bcmpc, plan_cache=PLANS)
+            cpu_s = time.process_time() - cpu0
             m = metrics(log)
-            return {"key": task.key, "outcome": outcome_of(m, log), "timing": timing_of(log), "error": None,
-                    "worker": worker}
+            timing = {**timing_of(log), "cpu_s": round(cpu_s, 3)}  # CPU of the run: load-independent-ish
+            return {"key": task.key, "outcome": outcome_of(m, log), "timing": timing, "error": None, "worker": worker}
     except Exception as exc:  # the run failed: say so in the store, keep the campaign going
         tb = traceback.format_exc(limit=6)
         return {"key": task.key, "outcome": None, "timing": None, "error": f"{type(exc).__name__}: {exc}\n{tb}",

@@ -70,11 +70,12 @@ def _noop_ms(executor: str, n: int, workers: int = 2) -> float:
 
 
 def run(quick: bool) -> BenchResult:
-    from companion.campaign.executors import run_tasks
+    from companion.campaign.executors import _single_thread_env, run_tasks
     from companion.campaign.plan import plan
     from companion.campaign.spec import load_campaign
     from companion.campaign.store import Store
 
+    _single_thread_env()  # before any worker starts (the fork server and the LocalClusters inherit it)
     spec_data = dict(BENCH_CAMPAIGN)
     if quick:
         spec_data["generators"] = [{**spec_data["generators"][0], "count": 1}]

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import socket
 import tempfile
+import time
 import traceback
 from pathlib import Path
 from typing import Any
@@ -14,6 +15,13 @@ from typing import Any
 import numpy as np
 
 from companion.campaign.store import Task
+from companion.planning.high_level.cache import PlanCache
+
+#: high-level plans kept in this worker process from run to run, keyed by everything the planner reads (the
+#: mission, chart, vessel model, configuration, start state, current): a campaign's generated cases share the
+#: own ship's start, mission and seed, so a worker solves the high level's OCP once per campaign and not once
+#: per run, and every run gets the plan a solve of its own inputs gives (bit for bit: the same object)
+PLANS = PlanCache(max_plans=16)
 
 #: metrics keys that are outcomes of the run (deterministic for a file, configuration and seed)
 OUTCOME_KEYS = ("scenario", "layer", "sensors", "seed", "duration_s", "collision", "vessels", "min_distance_m",
@@ -76,10 +84,12 @@ def execute(task: Task) -> dict[str, Any]:
                      if cfg.get("bcmpc_config") else None)
             sc = with_overrides(load_scenario(path), seed=task.seed, layer=cfg["layer"], layers=cfg["layers"],
                                 sensors=cfg.get("sensors"))
-            log = run(sc, progress=False, bcmpc_file=bcmpc)
+            cpu0 = time.process_time()
+            log = run(sc, progress=False, bcmpc_file=bcmpc, plan_cache=PLANS)
+            cpu_s = time.process_time() - cpu0
             m = metrics(log)
-            return {"key": task.key, "outcome": outcome_of(m, log), "timing": timing_of(log), "error": None,
-                    "worker": worker}
+            timing = {**timing_of(log), "cpu_s": round(cpu_s, 3)}  # CPU of the run: load-independent-ish
+            return {"key": task.key, "outcome": outcome_of(m, log), "timing": timing, "error": None, "worker": worker}
     except Exception as exc:  # the run failed: say so in the store, keep the campaign going
         tb = traceback.format_exc(limit=6)
         return {"key": task.key, "outcome": None, "timing": None, "error": f"{type(exc).__name__}: {exc}\n{tb}",

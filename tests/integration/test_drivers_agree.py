@@ -23,7 +23,7 @@ CLOSEST_PASS_BOUND_M = 40.0
 
 SCENARIO = {
     "name": "drivers-agree",
-    "duration_s": 170,
+    "duration_s": 260,  # both passes complete (the trawler crosses our track at ~240 s)
     "own_ship": {"north_m": 0, "east_m": 0, "course_deg": 0, "speed_mps": 5,
                  "trajectory": {"waypoints": [[0, 0], [2500, 0]], "speed_mps": 5}},
     "traffic": [

@@ -41,6 +41,7 @@ mid_level:
   no_change_deg: 3.0
   reference: trajectory        # trajectory (Paper G eqs. 12-13) | path (eqs. 14-15)
   solver:
+    name: ipopt  # ipopt | fatrop (docs/mid-level.md, Solve time)
     linear_solver: mumps
     expand: true
     warm_start: false       # measured: warm-start multipliers cost iterations in the last homotopy step

@@ -21,6 +21,9 @@ INF = math.inf
 class SolverOptions:
     """IPOPT/CasADi options (measured in bench/mid_level.md)."""
 
+    name: str = param("ipopt", choices=("ipopt", "fatrop"),
+                      doc="NLP solver: IPOPT (MUMPS), or fatrop on the same problem in per-stage order "
+                          "(stagewise.py; no iteration cap per step, no warm-start multipliers, no codegen)")
     linear_solver: str = param("mumps", choices=("mumps", "spral"), doc="IPOPT linear solver (casadi ships both)")
     expand: bool = param(True, doc="expand the MX graph to SX once at build (measured faster)")
     warm_start: bool = param(False, doc="IPOPT warm_start_init_point with the previous multipliers (measured slower)")

@@ -1,4 +1,4 @@
-"""The mid-level NLP of Paper I eq. 18, built once over parameters (casadi nlpsol + IPOPT).
+"""The mid-level NLP of Paper I eq. 18, built once over parameters (casadi nlpsol + IPOPT, or fatrop).
 
 Decision vector (Paper I eq. 18): w = [eta_0, x_r,0, ..., eta_Np-1, x_r,Np-1, eta_Np] with
 eta = [N, E, psi] and x_r = [u_r, r] (the relative-velocity kinematics of Paper G eqs. 3-5, Paper I
@@ -228,9 +228,20 @@ class MidLevelNlp:
         if so.warm_start:
             opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-6,
                          "ipopt.warm_start_mult_bound_push": 1e-6})
-        self.solver = ca.nlpsol("mid_level", "ipopt", {"x": x, "p": p, "f": cost, "g": g_all}, opts)
+        self._stage = None
+        if so.name == "fatrop":  # the same problem in per-stage order (stagewise.py)
+            from companion.planning.mid_level import stagewise
+
+            assert (stagewise.MOVING_PARAMS, stagewise.STATIC_PARAMS) == (MOVING_PARAMS, STATIC_PARAMS)
+            if self._cap is not None:
+                raise ValueError("solver.name fatrop has no per-step iteration cap: set solver.max_iter_step "
+                                 ">= solver.max_iter")
+            self._stage = stagewise.StagewiseNlp(cfg, envelope, m_max, d_max)
+            self.solver = self._stage.solver
+        else:
+            self.solver = ca.nlpsol("mid_level", "ipopt", {"x": x, "p": p, "f": cost, "g": g_all}, opts)
         self.codegen_note = "interpreted (solver.codegen off)"
-        if so.codegen:  # the same problem over its compiled C code, cached on disk (codegen.py)
+        if so.codegen and self._stage is None:  # the same problem over its compiled C code, cached on disk (codegen.py)
             built = compiled_solver(self.solver, opts, cache_dir(so.codegen_dir), so.codegen_flags,
                                     so.codegen_timeout_s)
             self.codegen_note = built.note
@@ -324,6 +335,11 @@ class MidLevelNlp:
             self._cap.count, self._cap.limit = 0, math.inf if max_iter is None else max_iter
         elif max_iter is not None:
             raise ValueError("this NLP was built without an iteration cap (solver.max_iter_step >= max_iter)")
+        if self._stage is not None:  # fatrop: no multipliers in (casadi's interface starts its own)
+            x, lx, lg, f, ok, status, it = self._stage.solve(args["x0"], args["p"], lbx, ubx, lbg, ubg)
+            st = self.solver.stats()
+            return NlpSolution(x, lx, lg, ok and bool(np.all(np.isfinite(x))), status, it,
+                               float(st.get("t_wall_total", 0.0)), f)
         res = self.solver(**args)
         st = self.solver.stats()
         status = str(st.get("return_status", "unknown"))

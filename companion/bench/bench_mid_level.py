@@ -1,6 +1,6 @@
 """Mid-level NLP speed: one mid-level run (all homotopy steps and the Rule-8 re-solves) per call,
 with 1, 3, 5 and 10 moving obstacles and 2 static ellipses (budget: median < 150 ms, p99 < 600 ms;
-Paper I: 0.60 s mean, 2.1 s max), and which IPOPT/CasADi options pay off.
+Paper I: 0.60 s mean, 2.1 s max), and which IPOPT/CasADi options (and fatrop, solver.name) pay off.
 
 Each row is a receding-horizon sequence as in a run: own ship at 10 m/s on a straight nominal
 trajectory through a field of straight-line targets (a third on collision courses), the COLREGs
@@ -88,9 +88,12 @@ def run(quick: bool) -> BenchResult:
     base = dataclasses.replace(base, solver=dataclasses.replace(base.solver, timeout_s=60.0))
     envelope = envelope_of(load_vessel_model("config/vessels/sitl_boat.yaml"))
     calls = 6 if quick else 20
+    fatrop = dataclasses.replace(base, solver=dataclasses.replace(base.solver, name="fatrop"))
     for n in (1, 3, 5, 10):
         out = _sequence(base, envelope, n, calls, seed=n)
         result.rows.append(_row({"moving": n, "static": 2, "options": "default"}, *out))
+        out = _sequence(fatrop, envelope, n, calls, seed=n)  # the same NLP, per-stage order
+        result.rows.append(_row({"moving": n, "static": 2, "options": "solver fatrop"}, *out))
     variants = {  # name: (MidLevelConfig changes, SolverOptions changes)
         "all 5 homotopy steps every call (warm_homotopy off, as Paper I)": ({"warm_homotopy": False}, {}),
         "steps before the last capped at 40 iterations": ({}, {"max_iter_step": 40}),
@@ -106,6 +109,9 @@ def run(quick: bool) -> BenchResult:
         f"{calls} consecutive 60 s mid-level runs per default row ({max(4, calls // 2)} per option row), "
         "wall time of MidLevelLayer.step (interpreter + planner: all homotopy steps K_xi = 0.1, 1, 10, 100, inf "
         "and up to two Rule-8 re-solves). Slot buckets (2, 5, 10): 1 obstacle uses the 2-slot NLP. "
+        "'solver fatrop' rows: the same sequence (seed) with solver.name fatrop, the same NLP in per-stage "
+        "order (stagewise.py); its plans can part from IPOPT's after a different local optimum, so later "
+        "calls of a row need not see the same inputs. "
         "Option rows change one option against the default (warm homotopy, no iteration cap before the last "
         "step, mumps, expand on, no warm-start multipliers, mu_init 1e-2, tol 1e-6, no NLP scaling). "
         "Homotopy steps: 5, or 1 when no moving obstacle is constrained or the shifted previous plan is clear "

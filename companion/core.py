@@ -545,43 +545,53 @@ class AutonomyCore:
             tracks = self.tracker.tracks(now, retrodiction=self.retrodiction)
         self._tracks = tracks
         update = self.colregs.update(at_time(own, now), tracks)
+        # label and stand-on phase texts to the operator: a budget per report interval, give-way / emergency
+        # first, the rest counted and summed up once per interval (a flood of targets must not flood the GCS)
+        window = self.intake.cfg.report_interval_s
+        while self._label_texts_s and self._label_texts_s[0] <= now - window:
+            self._label_texts_s.popleft()
         self._rule17_port(update, own)
-        self._rule17_phases(update, at_time(own, now), tracks, now)
+        phase_texts = self._rule17_phases(update, at_time(own, now), tracks, now)
         self._rule14_port(update, own, now)
         if self._high_held is not None and not update.stand_on_ids() and self.engaged:
             self._high_held = None  # the stand-on is over: the held plan becomes the nominal, joined where we are
             self._status(reporting.NOTICE, "high level: held plan adopted (stand-on over)", now)
             self._rebuild_trajectory(at_time(own, now), now)
-        # label texts to the operator: a budget per report interval, give-way / emergency first, the rest
-        # counted and summed up once per interval (a flood of targets must not flood the ground station)
-        window = self.intake.cfg.report_interval_s
-        while self._label_texts_s and self._label_texts_s[0] <= now - window:
-            self._label_texts_s.popleft()
         events = sorted(update.events, key=lambda ev: ev.label.name not in ("GW", "EM"))
         for ev in events:
-            if len(self._label_texts_s) < self.intake.cfg.max_label_status_per_interval:
-                sev = reporting.WARNING if ev.label.name in ("GW", "EM") else reporting.NOTICE
-                self._status(sev, ev.message, now)
-                self._label_texts_s.append(now)
-            else:
-                self._labels_untold += 1
+            self._colregs_status(reporting.WARNING if ev.label.name in ("GW", "EM") else reporting.NOTICE,
+                                 ev.message, now)
             self.labels_seen.append({"t": now, "track": ev.track_id, "label": ev.label.name, "message": ev.message})
+        for severity, text in phase_texts:  # after the labels: a give-way or emergency text goes first
+            self._colregs_status(severity, text, now)
         if self._labels_untold and now - self._labels_summed_s >= window:
             self._status(reporting.NOTICE, f"and {self._labels_untold} more COLREGs label changes", now)
             self._labels_untold, self._labels_summed_s = 0, now
         for listener in self.track_listeners:
             listener(tracks, update, now)
 
-    def _rule17_phases(self, update: ColregsUpdate, own: VesselState, tracks, now: float) -> None:
+    def _rule17_phases(self, update: ColregsUpdate, own: VesselState, tracks, now: float) -> list[tuple[int, str]]:
         """Rule 17(a)(i): the short-term layer plans without a vessel own ship stands on for until (a)(ii) or (b)
-        lets or makes her act (companion/planning/stand_on.py); the operator hears of each phase change."""
+        lets or makes her act (companion/planning/stand_on.py). Returns the operator's text of each phase change
+        (severity, text), told within the COLREGs text budget."""
+        texts = []
         for ch in self.stand_on.update(update.situations, own, tracks):
             text = (f"track {ch.track_id}: stand-on, {ch.reason}" if ch.phase != FREE
                     else f"track {ch.track_id}: free to act, {ch.reason}")
-            self._status(reporting.WARNING if ch.phase == FREE else reporting.NOTICE, text[:150], now)
+            texts.append((reporting.WARNING if ch.phase == FREE else reporting.NOTICE, text[:150]))
             if self.sink.recording:
                 self.sink.record("stand_on", now, {"track": ch.track_id, "phase": ch.phase, "reason": ch.reason})
         self._stand_on_held = frozenset(self.stand_on.held())
+        return texts
+
+    def _colregs_status(self, severity: int, text: str, now: float) -> None:
+        """A COLREGs text (label change, stand-on phase) within the per-interval budget, else counted for the
+        interval's summary line."""
+        if len(self._label_texts_s) < self.intake.cfg.max_label_status_per_interval:
+            self._status(severity, text, now)
+            self._label_texts_s.append(now)
+        else:
+            self._labels_untold += 1
 
     def _rule17_port(self, update: ColregsUpdate, own: VesselState) -> None:
         """Rule 17(c) for the short-term layer: while the own ship stands on (SO) for a vessel crossing

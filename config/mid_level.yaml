@@ -39,6 +39,8 @@ mid_level:
   static_buckets: [2]          # NLP sizes with fewer static slots (an empty slot still costs work)
   min_course_change_deg: 30.0  # Rule 8: planned course changes none or >= this
   no_change_deg: 3.0
+  rule8_margin_deg: 2.0  # a change pushed up to the minimum goes to minimum + this
+  rule8_restore_deg: 5.0  # a start this close to the held course returns to it (tracking error, not a turn)
   reference: trajectory        # trajectory (Paper G eqs. 12-13) | path (eqs. 14-15)
   solver:
     linear_solver: mumps

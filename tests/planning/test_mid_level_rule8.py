@@ -8,8 +8,10 @@ import pytest
 from companion.planning.mid_level.rule8 import (
     HOLD_STEP_RAD,
     apparent_changes_deg,
+    commanded_anchor,
     manoeuvre_runs,
     passes,
+    restore_bound,
     rule8_bounds,
 )
 
@@ -54,3 +56,35 @@ def test_small_changes_are_held_and_mid_ones_rounded_up():
     # after holding failed (round_up), a small change is left free, never rounded up the wrong way
     lb, ub = rule8_bounds(profile([0, 4, 6, 0, 0]), H, 30.0, 3.0, round_up=True)
     assert np.all(np.isinf(lb)) and np.all(np.isinf(ub))
+
+
+def test_round_up_goes_to_the_minimum_plus_the_margin():
+    lb, _ = rule8_bounds(profile([0, 8, 12, 0, 0]), H, 30.0, 3.0, margin_deg=2.0)
+    assert lb[2] == pytest.approx(math.radians(32.0))
+
+
+def test_a_tracking_error_is_returned_from_not_held():
+    # m04 at 120 s: the previous plan holds 29.8 deg, the BC-MPC sails 27.1 deg and the new plan holds that:
+    # each plan alone is fine, the sailed alteration is 27 deg. The first step must go back to 29.8 deg.
+    anchor = math.radians(29.8)
+    held = np.radians([27.1, 27.2, 27.2, 27.3, 27.3, 27.4, 27.4])
+    lb, ub = restore_bound(held, anchor, 5.0)
+    assert lb[0] == pytest.approx(anchor - held[0] - HOLD_STEP_RAD)
+    assert ub[0] == pytest.approx(anchor - held[0] + HOLD_STEP_RAD)
+    assert np.all(np.isinf(lb[1:])) and np.all(np.isinf(ub[1:]))
+    # on the held course, or a new manoeuvre (the turn back at step 0), or no previous plan: nothing to do
+    assert restore_bound(np.radians([29.8, 29.8, 29.8]), anchor, 5.0) is None
+    assert restore_bound(np.radians([27.1, -2.5, -2.5]), anchor, 5.0) is None
+    assert restore_bound(held, None, 5.0) is None
+
+
+def test_the_anchor_moves_only_on_a_change_so_drifts_cannot_ratchet():
+    # the reverted course-continuity step let each plan drift under 3 deg from the last: 2, 5, 7, 13 deg.
+    # The anchor stays where the last real change left it, so the third plan's 2 deg more is still 4 deg off.
+    a = commanded_anchor(None, math.radians(0.0), 3.0)
+    a = commanded_anchor(a, math.radians(2.0), 3.0)
+    assert a == pytest.approx(0.0)
+    assert restore_bound(np.radians([2.0, 2.0, 2.0]), a, 5.0) is not None
+    a = commanded_anchor(a, math.radians(32.0), 3.0)  # a real turn moves it
+    assert a == pytest.approx(math.radians(32.0))
+    assert commanded_anchor(a, None, 3.0) is None  # no previous plan now: nothing held

@@ -92,6 +92,13 @@ class MidLevelConfig:
                                          doc="a planned course change is none or at least this (0 = off)")
     no_change_deg: float = param(3.0, min=0.0, max=30.0,
                                  doc="net course changes below this count as none (our choice)")
+    rule8_margin_deg: float = param(2.0, min=0.0, max=30.0,
+                                    doc="a change pushed up to the minimum is pushed to minimum + this (our choice: "
+                                        "the held steps after it may creep back 0.05 deg each)")
+    rule8_restore_deg: float = param(5.0, min=0.0, max=30.0,
+                                     doc="a start off the previous plan's held course by less than this is the "
+                                         "short-term layer's tracking error: the first step returns to that course "
+                                         "(0 = off; our choice)")
     # --- relative trajectory tracking (Paper G eqs. 12-15)
     reference: str = param("trajectory", choices=("trajectory", "path"),
                            doc="trajectory: t_b by line search (eqs. 12-13); path: theta map (eqs. 14-15)")

@@ -36,7 +36,13 @@ from companion.planning.mid_level.config import MidLevelConfig
 from companion.planning.mid_level.nlp import MOVING_PARAMS, STATIC_PARAMS, MidLevelNlp, NlpInput
 from companion.planning.mid_level.reference import path_reference, relative_reference, time_offset
 from companion.planning.mid_level.roles import ObstacleRole, roles_from_labels
-from companion.planning.mid_level.rule8 import MANOEUVRE_STEP_RAD, rule8_bounds
+from companion.planning.mid_level.rule8 import (
+    HOLD_STEP_RAD,
+    MANOEUVRE_STEP_RAD,
+    commanded_anchor,
+    restore_bound,
+    rule8_bounds,
+)
 from companion.state import Track, VesselState
 
 #: Re-solves allowed for Rule 8 per call.
@@ -121,11 +127,13 @@ class MidLevelPlanner:
         self.previous: MidLevelResult | None = None  # last result with a plan
         self._last_plan: MidLevelPlan | None = None
         self._last_labels: dict | None = None  # labels of the slotted tracks of the last plan
+        self._anchor: float | None = None  # course held since the last apparent change (rule8.commanded_anchor)
 
     def reset(self) -> None:
         self.previous = None
         self._last_plan = None
         self._last_labels = None
+        self._anchor = None
 
     def nlp_for(self, n_obstacles: int, n_static: int | None = None) -> MidLevelNlp:
         """The NLP with the smallest slot buckets holding ``n_obstacles`` moving and ``n_static``
@@ -298,6 +306,7 @@ class MidLevelPlanner:
             psi0 += 2 * math.pi * round((ref_psi - psi0) / (2 * math.pi))
         chi0 = psi0 + float(wrap_pi(own.cog_rad - heading))
         eta0 = np.array([own.north_m, own.east_m, psi0])
+        self._update_anchor(t0)
         p_ref, t_b = self._reference(nominal, t0, own.north_m, own.east_m)
         mov, used, gain = self._slots(t0, own, tracks, roles)
         nlp = self.nlp_for(len(used), len(static))
@@ -344,7 +353,11 @@ class MidLevelPlanner:
         plan = self._make_plan(nlp, t0, sol.x, inp)
         adjusted, rule8_ok = False, True
         if cfg.min_course_change_deg > 0:
-            bounds = self._rule8_bounds(plan)
+            # a start off the held course by a small tracking error: checked from the held course, and the
+            # first step returns to it (rule8.restore_bound); decided on the first solution, kept for the call
+            anchor = self._anchor if restore_bound(plan.course_rad, self._anchor,
+                                                   cfg.rule8_restore_deg) is not None else None
+            bounds = self._rule8_bounds(plan, anchor=anchor)
             round_up = False
             for _ in range(RULE8_SOLVES):
                 if bounds is None:
@@ -361,12 +374,12 @@ class MidLevelPlanner:
                     bounds = self._rule8_bounds(plan, round_up=True)
                     continue
                 plan, adjusted, sol = self._make_plan(nlp, t0, sol2.x, inp), True, sol2
-                new = self._rule8_bounds(plan)
+                new = self._rule8_bounds(plan, anchor=None if round_up else anchor)
                 if new is not None:  # keep the bounds already set, add the new ones
                     new = (np.maximum(bounds[0], new[0]), np.minimum(bounds[1], new[1]))
                     new = (np.minimum(new[0], new[1]), new[1])
                 bounds = new
-            rule8_ok = self._rule8_bounds(plan) is None
+            rule8_ok = self._rule8_bounds(plan, anchor=None if round_up else anchor) is None
         if total > cfg.solver.timeout_s:
             return self.fallback(t0, "timeout", f"over the {cfg.solver.timeout_s:.3f} s budget ({total:.3f} s)",
                                   nominal, roles=roles, t_b_s=t_b, iterations=tuple(iters),
@@ -389,8 +402,38 @@ class MidLevelPlanner:
                             {k: v.copy() for k, v in parts.items() if k != "xi"},
                             {k: v for k, v in ev.items() if k.startswith("cost")}, inp.p_ref.copy())
 
-    def _rule8_bounds(self, plan: MidLevelPlan, round_up: bool = False):
+    def _update_anchor(self, t0: float) -> None:
+        """Carry the held course across plans: the previous plan's course at ``t0``, moved only by a change
+        of at least ``no_change_deg`` (rule8.commanded_anchor); none without a previous plan covering t0."""
+        plan = self._last_plan
+        commanded = None
+        if plan is not None and plan.times_s[0] <= t0 <= plan.times_s[-1]:
+            commanded = float(np.interp(t0, plan.times_s, plan.course_rad))
+        self._anchor = commanded_anchor(self._anchor, commanded, self.config.no_change_deg)
+
+    def _rule8_bounds(self, plan: MidLevelPlan, round_up: bool = False, anchor: float | None = None):
         """Bounds on the per-step course change that make every manoeuvre of ``plan`` none or readily
-        apparent (companion.planning.mid_level.rule8); None when every manoeuvre is fine."""
+        apparent (companion.planning.mid_level.rule8); None when every manoeuvre is fine. With ``anchor``
+        (the held course, the plan starting a small tracking error off it) the plan is checked as if it
+        started on the anchor and its first step is bounded to end there (rule8.restore_bound)."""
         cfg = self.config
-        return rule8_bounds(plan.course_rad, cfg.step_s, cfg.min_course_change_deg, cfg.no_change_deg, round_up)
+        course = np.array(plan.course_rad, dtype=float)
+        shift = 0.0
+        if anchor is not None:
+            shift = anchor - course[0]  # the first step's change that lands on the anchor
+            course[0] = anchor
+        bounds = rule8_bounds(course, cfg.step_s, cfg.min_course_change_deg, cfg.no_change_deg, round_up,
+                              margin_deg=cfg.rule8_margin_deg)
+        if anchor is None:
+            return bounds
+        if bounds is None and abs(plan.course_rad[1] - anchor) <= 2 * HOLD_STEP_RAD:
+            return None
+        n = len(course) - 1
+        lb, ub = (np.full(n, -math.inf), np.full(n, math.inf)) if bounds is None else (bounds[0].copy(),
+                                                                                      bounds[1].copy())
+        lo, hi = lb[0] + shift, ub[0] + shift  # the check's bound on chi_1 - anchor, as a bound on chi_1 - chi_0
+        r_lo, r_hi = shift - HOLD_STEP_RAD, shift + HOLD_STEP_RAD
+        if lo <= r_hi and hi >= r_lo:  # unless a turn must start at the first step: end it on the anchor
+            lo, hi = max(lo, r_lo), min(hi, r_hi)
+        lb[0], ub[0] = lo, hi
+        return lb, ub

@@ -66,11 +66,11 @@ def passes(m: Manoeuvre, min_deg: float, none_deg: float) -> bool:
 
 
 def rule8_bounds(course_rad: np.ndarray, step_s: float, min_deg: float, none_deg: float, round_up: bool = False,
-                 apparent_rate_dps: float = APPARENT_RATE_DPS):
+                 apparent_rate_dps: float = APPARENT_RATE_DPS, margin_deg: float = 0.0):
     """Per-step course-change bounds (lb, ub) that make every failing manoeuvre pass, or None when all pass.
 
     A failing manoeuvre whose net change is at least half ``min_deg`` is rounded up: its whole change in its
-    largest step, at least ``min_deg``, every other step of it held. A smaller one is held to none; with
+    largest step, at least ``min_deg + margin_deg``, every other step of it held. A smaller one is held to none; with
     ``round_up`` (holding failed: the change was needed to keep clear) it is left free rather than rounded
     up, which could turn the wrong way.
     """
@@ -78,7 +78,7 @@ def rule8_bounds(course_rad: np.ndarray, step_s: float, min_deg: float, none_deg
     n = len(dchi)
     lb, ub = np.full(n, -math.inf), np.full(n, math.inf)
     bad = False
-    lo = math.radians(min_deg)
+    lo = math.radians(min_deg + margin_deg)
     for m in manoeuvre_runs(dchi, step_s, apparent_rate_dps):
         if passes(m, min_deg, none_deg):
             continue
@@ -92,6 +92,43 @@ def rule8_bounds(course_rad: np.ndarray, step_s: float, min_deg: float, none_deg
         k = a + int(np.argmax(np.abs(dchi[a:b + 1])))
         lb[k], ub[k] = (lo, math.inf) if m.net_rad > 0 else (-math.inf, -lo)
     return (lb, ub) if bad else None
+
+
+def commanded_anchor(anchor_rad: float | None, commanded_rad: float | None, none_deg: float) -> float | None:
+    """The course held since the last apparent change, carried across plans (Rule 8(b) across plans).
+
+    ``commanded_rad`` is the previous plan's course now. The anchor moves to it only when it differs from
+    the anchor by at least ``none_deg`` (a change the previous plan made); drifts under that are measured
+    against the old anchor, so small changes of consecutive plans cannot add up (the ratchet of a plan
+    started on the previous plan's course)."""
+    if commanded_rad is None or not math.isfinite(commanded_rad):
+        return None
+    if anchor_rad is None or abs(math.degrees(commanded_rad - anchor_rad)) >= none_deg:
+        return float(commanded_rad)
+    return anchor_rad
+
+
+def restore_bound(course_rad: np.ndarray, anchor_rad: float | None, restore_deg: float):
+    """Bounds (lb, ub) on the first per-step course change that bring the plan back to ``anchor_rad``,
+    or None when it needs none.
+
+    A new plan starts from the measured course, which carries the short-term layer's tracking error (the
+    BC-MPC sailing 27.4 deg for a planned 30 deg). Holding that error makes the sailed alteration the error's
+    size short of the planned one, a change the per-plan check cannot see (its own steps are "none"). So
+    when the plan's course after its first step is off the anchor by more than 2 ``HOLD_STEP_RAD`` and less
+    than ``restore_deg`` (a tracking error, not a new manoeuvre), the first step is bounded to end on the
+    anchor (within ``HOLD_STEP_RAD``)."""
+    c = np.asarray(course_rad, dtype=float)
+    if anchor_rad is None or len(c) < 2:
+        return None
+    off = c[1] - anchor_rad
+    if not (2 * HOLD_STEP_RAD < abs(off) < math.radians(restore_deg)):  # 2x: a bounded step ends on its bound
+        return None
+    n = len(c) - 1
+    lb, ub = np.full(n, -math.inf), np.full(n, math.inf)
+    d0 = anchor_rad - c[0]
+    lb[0], ub[0] = d0 - HOLD_STEP_RAD, d0 + HOLD_STEP_RAD
+    return lb, ub
 
 
 def apparent_changes_deg(course_rad: np.ndarray, step_s: float, apparent_rate_dps: float = APPARENT_RATE_DPS

@@ -212,8 +212,11 @@ def mission_trajectory(mission: Mission, start_ne: tuple[float, float], start_ti
     for wp in mission.waypoints[from_index:]:
         if legs is not None and len(speeds) >= legs:
             break
-        if math.hypot(wp.north_m - pts[-1][0], wp.east_m - pts[-1][1]) < 1e-3:
-            continue  # a waypoint where the boat is (e.g. the start) is no leg
+        gap = math.hypot(wp.north_m - pts[-1][0], wp.east_m - pts[-1][1])
+        if gap < 1e-3 or (len(pts) == 1 and gap <= wp.acceptance_radius_m):
+            # a waypoint where the boat is (e.g. the start), or one it has reached, is no leg: a leg of
+            # 0.8 m to the start waypoint, continued past it, sent the BC-MPC 33 deg off course at engage
+            continue
         pts.append((wp.north_m, wp.east_m))
         speeds.append(wp.speed_mps if wp.speed_mps else default_speed_mps)
     if len(pts) < 2:

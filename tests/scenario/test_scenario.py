@@ -63,9 +63,9 @@ def test_head_on_ends_without_collision_port_to_port():
     # the same scenario and seed give the same run (lock-step, deterministic)
     log2 = run(scenario_from_mapping(HEAD_ON), progress=False)
     assert (log2.own == log.own).all()
-    if score["serious"]:  # open finding (issue 14): the BC-MPC alone, eq. 23 literal + the 1.25x speed cap
-        pytest.xfail("open finding (issue 14): with Paper F eq. 23 and the 1.25x speed cap the BC-MPC alone turns "
-                     "24 deg to port in this head-on (Rule 14 score 0); passed port to port at 107 m")
+    # the 24 deg port turn flagged here after the merges was the engage transient (the active leg to the start
+    # waypoint 0.8 m away, continued past it; fixed in core.mission_trajectory), not the head-on
+    assert not score["serious"]
 
 
 def test_course_reversal_count():

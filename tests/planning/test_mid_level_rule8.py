@@ -9,6 +9,7 @@ from companion.planning.mid_level.rule8 import (
     HOLD_STEP_RAD,
     apparent_changes_deg,
     commanded_anchor,
+    course_before_manoeuvre,
     manoeuvre_runs,
     passes,
     restore_bound,
@@ -88,3 +89,15 @@ def test_the_anchor_moves_only_on_a_change_so_drifts_cannot_ratchet():
     a = commanded_anchor(a, math.radians(32.0), 3.0)  # a real turn moves it
     assert a == pytest.approx(math.radians(32.0))
     assert commanded_anchor(a, None, 3.0) is None  # no previous plan now: nothing held
+
+
+def test_a_manoeuvre_under_way_at_the_handover_is_found():
+    # m01 at 180 s: the plan at 120 s turned 19 + 14 deg in its last two executed steps; the BC-MPC had sailed
+    # only the 19 deg. Its turn is under way at the handover (it holds the last executed step), from 0 deg.
+    prev = profile([0, 0, 0, 0, 19, 14] + [0] * 30)  # starts at 5 deg
+    assert math.degrees(course_before_manoeuvre(prev, 6, H, 3.0)) == pytest.approx(5.0)
+    # a turn finished earlier is not under way; nor is a drift under the "none" band
+    assert course_before_manoeuvre(profile([0, 30, 0, 0, 0, 0] + [0] * 30), 6, H, 3.0) is None
+    assert course_before_manoeuvre(profile([0, 0, 0, 0, 1, 1] + [0] * 30), 6, H, 3.0) is None
+    # a gradual turn through the handover is under way
+    assert math.degrees(course_before_manoeuvre(profile([3.5] * 10 + [0] * 26), 6, H, 3.0)) == pytest.approx(5.0)

@@ -40,6 +40,7 @@ from companion.planning.mid_level.rule8 import (
     HOLD_STEP_RAD,
     MANOEUVRE_STEP_RAD,
     commanded_anchor,
+    course_before_manoeuvre,
     restore_bound,
     rule8_bounds,
 )
@@ -128,12 +129,14 @@ class MidLevelPlanner:
         self._last_plan: MidLevelPlan | None = None
         self._last_labels: dict | None = None  # labels of the slotted tracks of the last plan
         self._anchor: float | None = None  # course held since the last apparent change (rule8.commanded_anchor)
+        self._before: float | None = None  # course before the previous plan's manoeuvre under way at t0
 
     def reset(self) -> None:
         self.previous = None
         self._last_plan = None
         self._last_labels = None
         self._anchor = None
+        self._before = None
 
     def nlp_for(self, n_obstacles: int, n_static: int | None = None) -> MidLevelNlp:
         """The NLP with the smallest slot buckets holding ``n_obstacles`` moving and ``n_static``
@@ -355,9 +358,15 @@ class MidLevelPlanner:
         if cfg.min_course_change_deg > 0:
             # a start off the held course by a small tracking error: checked from the held course, and the
             # first step returns to it (rule8.restore_bound); decided on the first solution, kept for the call
-            anchor = self._anchor if restore_bound(plan.course_rad, self._anchor,
-                                                   cfg.rule8_restore_deg) is not None else None
-            bounds = self._rule8_bounds(plan, anchor=anchor)
+            # a manoeuvre of the previous plan under way at t0: this plan's first one is its continuation,
+            # checked from the course before it (rule8.course_before_manoeuvre)
+            hold_first = self._before is None
+            if not hold_first:
+                anchor = self._before
+            else:
+                anchor = self._anchor if restore_bound(plan.course_rad, self._anchor,
+                                                       cfg.rule8_restore_deg) is not None else None
+            bounds = self._rule8_bounds(plan, anchor=anchor, hold_first=hold_first)
             round_up = False
             for _ in range(RULE8_SOLVES):
                 if bounds is None:
@@ -374,12 +383,12 @@ class MidLevelPlanner:
                     bounds = self._rule8_bounds(plan, round_up=True)
                     continue
                 plan, adjusted, sol = self._make_plan(nlp, t0, sol2.x, inp), True, sol2
-                new = self._rule8_bounds(plan, anchor=None if round_up else anchor)
+                new = self._rule8_bounds(plan, anchor=None if round_up else anchor, hold_first=hold_first)
                 if new is not None:  # keep the bounds already set, add the new ones
                     new = (np.maximum(bounds[0], new[0]), np.minimum(bounds[1], new[1]))
                     new = (np.minimum(new[0], new[1]), new[1])
                 bounds = new
-            rule8_ok = self._rule8_bounds(plan, anchor=None if round_up else anchor) is None
+            rule8_ok = self._rule8_bounds(plan, anchor=None if round_up else anchor, hold_first=hold_first) is None
         if total > cfg.solver.timeout_s:
             return self.fallback(t0, "timeout", f"over the {cfg.solver.timeout_s:.3f} s budget ({total:.3f} s)",
                                   nominal, roles=roles, t_b_s=t_b, iterations=tuple(iters),
@@ -410,12 +419,20 @@ class MidLevelPlanner:
         if plan is not None and plan.times_s[0] <= t0 <= plan.times_s[-1]:
             commanded = float(np.interp(t0, plan.times_s, plan.course_rad))
         self._anchor = commanded_anchor(self._anchor, commanded, self.config.no_change_deg)
+        self._before = None
+        if commanded is not None:
+            executed = int(round((t0 - plan.times_s[0]) / self.config.step_s))
+            self._before = course_before_manoeuvre(plan.course_rad, executed, self.config.step_s,
+                                                   self.config.no_change_deg)
 
-    def _rule8_bounds(self, plan: MidLevelPlan, round_up: bool = False, anchor: float | None = None):
+    def _rule8_bounds(self, plan: MidLevelPlan, round_up: bool = False, anchor: float | None = None,
+                      hold_first: bool = True):
         """Bounds on the per-step course change that make every manoeuvre of ``plan`` none or readily
         apparent (companion.planning.mid_level.rule8); None when every manoeuvre is fine. With ``anchor``
         (the held course, the plan starting a small tracking error off it) the plan is checked as if it
-        started on the anchor and its first step is bounded to end there (rule8.restore_bound)."""
+        started on the anchor and (``hold_first``) its first step is bounded to end there (rule8.restore_bound);
+        without ``hold_first`` the anchor is the course before a manoeuvre under way, which the first step
+        continues (checked from there, bounded only if that manoeuvre fails)."""
         cfg = self.config
         course = np.array(plan.course_rad, dtype=float)
         shift = 0.0
@@ -426,14 +443,14 @@ class MidLevelPlanner:
                               margin_deg=cfg.rule8_margin_deg)
         if anchor is None:
             return bounds
-        if bounds is None and abs(plan.course_rad[1] - anchor) <= 2 * HOLD_STEP_RAD:
+        if bounds is None and (not hold_first or abs(plan.course_rad[1] - anchor) <= 2 * HOLD_STEP_RAD):
             return None
         n = len(course) - 1
         lb, ub = (np.full(n, -math.inf), np.full(n, math.inf)) if bounds is None else (bounds[0].copy(),
                                                                                       bounds[1].copy())
         lo, hi = lb[0] + shift, ub[0] + shift  # the check's bound on chi_1 - anchor, as a bound on chi_1 - chi_0
         r_lo, r_hi = shift - HOLD_STEP_RAD, shift + HOLD_STEP_RAD
-        if lo <= r_hi and hi >= r_lo:  # unless a turn must start at the first step: end it on the anchor
+        if hold_first and lo <= r_hi and hi >= r_lo:  # unless a turn must start at the first step: end on it
             lo, hi = max(lo, r_lo), min(hi, r_hi)
         lb[0], ub[0] = lo, hi
         return lb, ub

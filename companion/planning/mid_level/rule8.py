@@ -108,6 +108,25 @@ def commanded_anchor(anchor_rad: float | None, commanded_rad: float | None, none
     return anchor_rad
 
 
+def course_before_manoeuvre(prev_course_rad: np.ndarray, executed: int, step_s: float, none_deg: float,
+                            apparent_rate_dps: float = APPARENT_RATE_DPS) -> float | None:
+    """The course before the previous plan's manoeuvre that was under way at its handover, or None.
+
+    ``executed``: the previous plan's steps executed before the new plan (six of 10 s). A manoeuvre (a run
+    of same-sign steps, net at least ``none_deg``) is under way when it holds the last executed step: it
+    continues past the handover or ended on it, where the short-term layer has not sailed it yet (it lags a
+    course change at the last executed step). The new plan's first manoeuvre is then checked as its
+    continuation, from the course before it (m01: 19 deg sailed of a 33 deg turn at the handover, 4 deg
+    more planned: a 23 deg manoeuvre, not a 4 deg one)."""
+    c = np.asarray(prev_course_rad, dtype=float)
+    if not 1 <= executed <= len(c) - 1:
+        return None
+    for m in manoeuvre_runs(np.diff(c), step_s, apparent_rate_dps):
+        if m.first <= executed - 1 <= m.last and abs(math.degrees(m.net_rad)) >= none_deg:
+            return float(c[m.first])
+    return None
+
+
 def restore_bound(course_rad: np.ndarray, anchor_rad: float | None, restore_deg: float):
     """Bounds (lb, ub) on the first per-step course change that bring the plan back to ``anchor_rad``,
     or None when it needs none.

@@ -96,6 +96,9 @@ def test_a_manoeuvre_under_way_at_the_handover_is_found():
     # only the 19 deg. Its turn is under way at the handover (it holds the last executed step), from 0 deg.
     prev = profile([0, 0, 0, 0, 19, 14] + [0] * 30)  # starts at 5 deg
     assert math.degrees(course_before_manoeuvre(prev, 6, H, 3.0)) == pytest.approx(5.0)
+    # m01 at 180 s: a 32 deg turn planned just after the handover, which the BC-MPC started early
+    assert math.degrees(course_before_manoeuvre(profile([0] * 7 + [32] + [0] * 28), 6, H, 3.0)) == pytest.approx(5.0)
+    assert course_before_manoeuvre(profile([0] * 12 + [32] + [0] * 23), 6, H, 3.0) is None  # 70 s later: not yet
     # a turn finished earlier is not under way; nor is a drift under the "none" band
     assert course_before_manoeuvre(profile([0, 30, 0, 0, 0, 0] + [0] * 30), 6, H, 3.0) is None
     assert course_before_manoeuvre(profile([0, 0, 0, 0, 1, 1] + [0] * 30), 6, H, 3.0) is None

@@ -108,21 +108,30 @@ def commanded_anchor(anchor_rad: float | None, commanded_rad: float | None, none
     return anchor_rad
 
 
+#: Steps after the handover within which a planned turn may already be under way (the BC-MPC follows the
+#: whole plan, and its LOS lookahead of 500 m at 10 m/s starts a turn up to ~50 s before the corner).
+LOOKAHEAD_STEPS = 5
+
+
 def course_before_manoeuvre(prev_course_rad: np.ndarray, executed: int, step_s: float, none_deg: float,
-                            apparent_rate_dps: float = APPARENT_RATE_DPS) -> float | None:
-    """The course before the previous plan's manoeuvre that was under way at its handover, or None.
+                            apparent_rate_dps: float = APPARENT_RATE_DPS,
+                            lookahead_steps: int = LOOKAHEAD_STEPS) -> float | None:
+    """The course before the previous plan's manoeuvre that may be under way at its handover, or None.
 
     ``executed``: the previous plan's steps executed before the new plan (six of 10 s). A manoeuvre (a run
-    of same-sign steps, net at least ``none_deg``) is under way when it holds the last executed step: it
-    continues past the handover or ended on it, where the short-term layer has not sailed it yet (it lags a
-    course change at the last executed step). The new plan's first manoeuvre is then checked as its
-    continuation, from the course before it (m01: 19 deg sailed of a 33 deg turn at the handover, 4 deg
-    more planned: a 23 deg manoeuvre, not a 4 deg one)."""
+    of same-sign steps, net at least ``none_deg``) may be under way when it ends at or after the last
+    executed step and starts no later than ``lookahead_steps`` after it: the short-term layer lags a turn
+    at the end of the executed part and starts one planned just after it early (it follows the whole plan).
+    The new plan's first manoeuvre is then checked as its continuation, from the course before it
+    (m01: the previous plan's 32 deg turn planned 10 s after the handover, 17 deg of it sailed by then and
+    held by the new plan: a 17 deg manoeuvre, not none). If the boat has not started it, the course before
+    it is where the new plan starts and the check is the plan's own."""
     c = np.asarray(prev_course_rad, dtype=float)
     if not 1 <= executed <= len(c) - 1:
         return None
     for m in manoeuvre_runs(np.diff(c), step_s, apparent_rate_dps):
-        if m.first <= executed - 1 <= m.last and abs(math.degrees(m.net_rad)) >= none_deg:
+        if m.last >= executed - 1 and m.first <= executed - 1 + lookahead_steps \
+                and abs(math.degrees(m.net_rad)) >= none_deg:
             return float(c[m.first])
     return None
 

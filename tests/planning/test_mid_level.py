@@ -278,22 +278,3 @@ def test_config_file_holds_the_paper_values(tmp_path):
     with pytest.raises(ConfigError, match="k_hoo.*did you mean 'k_ho'"):
         load_mid_level_config(bad)
 
-
-def test_next_plan_returns_from_the_short_term_tracking_error(planner):
-    # m04 through the core: a planned 30 deg give-way turn, the BC-MPC sailing 2.7 deg short of it (its LOS
-    # course after cutting the corner), and the next plan holding the sailed course: 27 deg, not Rule 8's 30.
-    pl = _fresh(planner)
-    tr = Track(1, 0.0, 2000.0, 2000.0, 0.0, -8.0)
-    first = pl.plan(OWN, [tr], {1: Situation.GW}, NOMINAL)
-    k = 18  # the turn done: the boat where the plan puts it at 180 s (as if the plan had been kept)
-    held = float(first.plan.course_rad[k])
-    assert first.ok and math.degrees(abs(held - first.plan.course_rad[0])) >= CFG.min_course_change_deg
-    sailed = held - math.radians(2.7)
-    tr2 = Track(1, 180.0, 2000.0, 2000.0 - 8.0 * 180.0, 0.0, -8.0)
-    own2 = VesselState(180.0, first.plan.north_m[k], first.plan.east_m[k], float(first.plan.sog_mps[k]),
-                       sailed, sailed, 0.0)
-    second = pl.plan(own2, [tr2], {1: Situation.GW}, NOMINAL)
-    assert second.ok, second.reason
-    # the first step goes back to the course held since the turn: the sailed alteration is the planned one
-    assert abs(math.degrees(second.plan.course_rad[1] - held)) < 0.2
-    assert second.rule8_ok

@@ -32,9 +32,10 @@ def test_a_turn_with_creep_is_not_a_large_turn():
     assert abs(math.degrees(m.apparent_rad) + 26.7) < 1e-9
     assert not passes(m, 30.0, 3.0)
     lb, ub = rule8_bounds(profile(steps), H, 30.0, 3.0)
-    # the turn goes into its largest step, at least 30 deg to port; every other step of it is held
-    assert ub[1] == -math.radians(30.0) and lb[1] == -math.inf
-    held = [k for k in range(len(steps)) if k != 1 and k <= 30]
+    # the turn goes into its largest step and its larger neighbour, at least 15 deg to port each (30 deg in
+    # 20 s: one 10 s step of 30 deg may be over the yaw-rate limit); every other step of it is held
+    assert ub[1] == ub[2] == -math.radians(15.0) and lb[1] == lb[2] == -math.inf
+    held = [k for k in range(len(steps)) if k not in (1, 2) and k <= 30]
     assert np.all(lb[held] == -HOLD_STEP_RAD) and np.all(ub[held] == HOLD_STEP_RAD)
     assert np.all(np.isinf(lb[31:])) and np.all(np.isinf(ub[31:]))
 
@@ -49,11 +50,11 @@ def test_apparent_turns_and_none_pass():
 
 
 def test_small_changes_are_held_and_mid_ones_rounded_up():
-    # 10 deg: held to none; 20 deg (at least half the minimum): rounded up to 30 deg on its largest step
+    # 10 deg: held to none; 20 deg (at least half the minimum): rounded up to 30 deg on its two largest steps
     lb, ub = rule8_bounds(profile([0, 4, 6, 0, 0]), H, 30.0, 3.0)
     np.testing.assert_allclose(ub[1:3], HOLD_STEP_RAD)
     lb, ub = rule8_bounds(profile([0, 8, 12, 0, 0]), H, 30.0, 3.0)
-    assert lb[2] == math.radians(30.0) and ub[1] == HOLD_STEP_RAD
+    assert lb[1] == lb[2] == math.radians(15.0) and np.isinf(lb[0]) and np.isinf(lb[3])
     # after holding failed (round_up), a small change is left free, never rounded up the wrong way
     lb, ub = rule8_bounds(profile([0, 4, 6, 0, 0]), H, 30.0, 3.0, round_up=True)
     assert np.all(np.isinf(lb)) and np.all(np.isinf(ub))
@@ -61,7 +62,7 @@ def test_small_changes_are_held_and_mid_ones_rounded_up():
 
 def test_round_up_goes_to_the_minimum_plus_the_margin():
     lb, _ = rule8_bounds(profile([0, 8, 12, 0, 0]), H, 30.0, 3.0, margin_deg=2.0)
-    assert lb[2] == pytest.approx(math.radians(32.0))
+    assert lb[1] == lb[2] == pytest.approx(math.radians(16.0))
 
 
 def test_a_tracking_error_is_returned_from_not_held():

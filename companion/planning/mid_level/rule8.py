@@ -70,7 +70,8 @@ def rule8_bounds(course_rad: np.ndarray, step_s: float, min_deg: float, none_deg
     """Per-step course-change bounds (lb, ub) that make every failing manoeuvre pass, or None when all pass.
 
     A failing manoeuvre whose net change is at least half ``min_deg`` is rounded up: its whole change in its
-    largest step, at least ``min_deg + margin_deg``, every other step of it held. A smaller one is held to none; with
+    largest step and the larger of that step's neighbours, at least half ``min_deg + margin_deg`` each (both
+    apparent), every other step of it held. A smaller one is held to none; with
     ``round_up`` (holding failed: the change was needed to keep clear) it is left free rather than rounded
     up, which could turn the wrong way.
     """
@@ -90,7 +91,12 @@ def rule8_bounds(course_rad: np.ndarray, step_s: float, min_deg: float, none_deg
             continue
         lb[a:b + 1], ub[a:b + 1] = -HOLD_STEP_RAD, HOLD_STEP_RAD
         k = a + int(np.argmax(np.abs(dchi[a:b + 1])))
-        lb[k], ub[k] = (lo, math.inf) if m.net_rad > 0 else (-math.inf, -lo)
+        # the turn in two consecutive steps of at least half each (with its larger neighbour): one 10 s step
+        # of 32 deg can be more than the yaw-rate limit allows from the measured state (r_max h), and the
+        # re-solve then fails (m04 at 60 s: 300 iterations twice)
+        k2 = k + 1 if k + 1 < n and (k == 0 or abs(dchi[k + 1]) >= abs(dchi[k - 1])) else k - 1
+        for j in (k, k2):
+            lb[j], ub[j] = (0.5 * lo, math.inf) if m.net_rad > 0 else (-math.inf, -0.5 * lo)
     return (lb, ub) if bad else None
 
 

@@ -297,3 +297,4 @@ def test_config_file_holds_the_paper_values(tmp_path):
     bad.write_text("mid_level:\n  k_hoo: 3\n")
     with pytest.raises(ConfigError, match="k_hoo.*did you mean 'k_ho'"):
         load_mid_level_config(bad)
+

@@ -8,8 +8,11 @@ import pytest
 from companion.planning.mid_level.rule8 import (
     HOLD_STEP_RAD,
     apparent_changes_deg,
+    commanded_anchor,
+    course_before_manoeuvre,
     manoeuvre_runs,
     passes,
+    restore_bound,
     rule8_bounds,
 )
 
@@ -29,9 +32,10 @@ def test_a_turn_with_creep_is_not_a_large_turn():
     assert abs(math.degrees(m.apparent_rad) + 26.7) < 1e-9
     assert not passes(m, 30.0, 3.0)
     lb, ub = rule8_bounds(profile(steps), H, 30.0, 3.0)
-    # the turn goes into its largest step, at least 30 deg to port; every other step of it is held
-    assert ub[1] == -math.radians(30.0) and lb[1] == -math.inf
-    held = [k for k in range(len(steps)) if k != 1 and k <= 30]
+    # the turn goes into its largest step and its larger neighbour, at least 15 deg to port each (30 deg in
+    # 20 s: one 10 s step of 30 deg may be over the yaw-rate limit); every other step of it is held
+    assert ub[1] == ub[2] == -math.radians(15.0) and lb[1] == lb[2] == -math.inf
+    held = [k for k in range(len(steps)) if k not in (1, 2) and k <= 30]
     assert np.all(lb[held] == -HOLD_STEP_RAD) and np.all(ub[held] == HOLD_STEP_RAD)
     assert np.all(np.isinf(lb[31:])) and np.all(np.isinf(ub[31:]))
 
@@ -46,11 +50,58 @@ def test_apparent_turns_and_none_pass():
 
 
 def test_small_changes_are_held_and_mid_ones_rounded_up():
-    # 10 deg: held to none; 20 deg (at least half the minimum): rounded up to 30 deg on its largest step
+    # 10 deg: held to none; 20 deg (at least half the minimum): rounded up to 30 deg on its two largest steps
     lb, ub = rule8_bounds(profile([0, 4, 6, 0, 0]), H, 30.0, 3.0)
     np.testing.assert_allclose(ub[1:3], HOLD_STEP_RAD)
     lb, ub = rule8_bounds(profile([0, 8, 12, 0, 0]), H, 30.0, 3.0)
-    assert lb[2] == math.radians(30.0) and ub[1] == HOLD_STEP_RAD
+    assert lb[1] == lb[2] == math.radians(15.0) and np.isinf(lb[0]) and np.isinf(lb[3])
     # after holding failed (round_up), a small change is left free, never rounded up the wrong way
     lb, ub = rule8_bounds(profile([0, 4, 6, 0, 0]), H, 30.0, 3.0, round_up=True)
     assert np.all(np.isinf(lb)) and np.all(np.isinf(ub))
+
+
+def test_round_up_goes_to_the_minimum_plus_the_margin():
+    lb, _ = rule8_bounds(profile([0, 8, 12, 0, 0]), H, 30.0, 3.0, margin_deg=2.0)
+    assert lb[1] == lb[2] == pytest.approx(math.radians(16.0))
+
+
+def test_a_tracking_error_is_returned_from_not_held():
+    # m04 at 120 s: the previous plan holds 29.8 deg, the BC-MPC sails 27.1 deg and the new plan holds that:
+    # each plan alone is fine, the sailed alteration is 27 deg. The first step must go back to 29.8 deg.
+    anchor = math.radians(29.8)
+    held = np.radians([27.1, 27.2, 27.2, 27.3, 27.3, 27.4, 27.4])
+    lb, ub = restore_bound(held, anchor, 5.0)
+    assert lb[0] == pytest.approx(anchor - held[0] - HOLD_STEP_RAD)
+    assert ub[0] == pytest.approx(anchor - held[0] + HOLD_STEP_RAD)
+    assert np.all(np.isinf(lb[1:])) and np.all(np.isinf(ub[1:]))
+    # on the held course, or a new manoeuvre (the turn back at step 0), or no previous plan: nothing to do
+    assert restore_bound(np.radians([29.8, 29.8, 29.8]), anchor, 5.0) is None
+    assert restore_bound(np.radians([27.1, -2.5, -2.5]), anchor, 5.0) is None
+    assert restore_bound(held, None, 5.0) is None
+
+
+def test_the_anchor_moves_only_on_a_change_so_drifts_cannot_ratchet():
+    # the reverted course-continuity step let each plan drift under 3 deg from the last: 2, 5, 7, 13 deg.
+    # The anchor stays where the last real change left it, so the third plan's 2 deg more is still 4 deg off.
+    a = commanded_anchor(None, math.radians(0.0), 3.0)
+    a = commanded_anchor(a, math.radians(2.0), 3.0)
+    assert a == pytest.approx(0.0)
+    assert restore_bound(np.radians([2.0, 2.0, 2.0]), a, 5.0) is not None
+    a = commanded_anchor(a, math.radians(32.0), 3.0)  # a real turn moves it
+    assert a == pytest.approx(math.radians(32.0))
+    assert commanded_anchor(a, None, 3.0) is None  # no previous plan now: nothing held
+
+
+def test_a_manoeuvre_under_way_at_the_handover_is_found():
+    # m01 at 180 s: the plan at 120 s turned 19 + 14 deg in its last two executed steps; the BC-MPC had sailed
+    # only the 19 deg. Its turn is under way at the handover (it holds the last executed step), from 0 deg.
+    prev = profile([0, 0, 0, 0, 19, 14] + [0] * 30)  # starts at 5 deg
+    assert math.degrees(course_before_manoeuvre(prev, 6, H, 3.0)) == pytest.approx(5.0)
+    # m01 at 180 s: a 32 deg turn planned just after the handover, which the BC-MPC started early
+    assert math.degrees(course_before_manoeuvre(profile([0] * 7 + [32] + [0] * 28), 6, H, 3.0)) == pytest.approx(5.0)
+    assert course_before_manoeuvre(profile([0] * 12 + [32] + [0] * 23), 6, H, 3.0) is None  # 70 s later: not yet
+    # a turn finished earlier is not under way; nor is a drift under the "none" band
+    assert course_before_manoeuvre(profile([0, 30, 0, 0, 0, 0] + [0] * 30), 6, H, 3.0) is None
+    assert course_before_manoeuvre(profile([0, 0, 0, 0, 1, 1] + [0] * 30), 6, H, 3.0) is None
+    # a gradual turn through the handover is under way
+    assert math.degrees(course_before_manoeuvre(profile([3.5] * 10 + [0] * 26), 6, H, 3.0)) == pytest.approx(5.0)

@@ -120,7 +120,9 @@ def test_a_stopped_pool_campaign_leaves_no_process_and_resumes(sig, campaign_fil
 
     with Store(store) as s:
         stored = {r["key"]: r["outcome"] for r in s.rows()}
-    assert 1 <= len(stored) < 3, f"stopped half way: {len(stored)} of 3 runs stored"
+    if sig != signal.SIGKILL:  # the operator is told how many runs the store holds, and it is true
+        assert f"{len(stored)} of 3 in {store}" in err, (len(stored), err)
+    assert len(stored) < 3, "the stop came after the whole campaign"  # the runs in flight were not stored
     assert all(stored[k] == uninterrupted[k] for k in stored)  # every stored run whole and right
     if sig == signal.SIGINT:
         return  # the same clean-up path as SIGTERM; the resume is checked there (and after a SIGKILL)

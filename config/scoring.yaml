@@ -53,6 +53,13 @@ scoring:
   stand_on_speed_full_frac: 0.3
   stand_on_free_t_s: 60.0
   stand_on_free_r_m: 450.0
+  # With several vessels the stand-on duty also ends when own ship must keep out of the way of another
+  # one (head-on, give-way, overtaking) with a risk of collision: Rule 17(a)(i) speaks of "two vessels",
+  # and meeting one duty means leaving the other (Rule 2(b)); the planner frees itself the same way
+  # (config/colregs.yaml stand_on). The other duty counts from the interpreter's entry criterion: predicted
+  # d_CPA < action_required_d_cpa_m and 0 <= t_CPA <= duty_t_cpa_s (Paper I Table 2: 270 s). The 17(c)
+  # port-turn term is kept.
+  duty_t_cpa_s: 270.0
   # Weights w of the penalty terms: a rule's score is S_safety * prod(1 - w * P).
   w_delay: 0.5
   w_apparent: 0.5

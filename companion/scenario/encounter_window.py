@@ -18,7 +18,14 @@ from collections.abc import Sequence
 import numpy as np
 
 from companion.colregs.cpa import distance_at, time_to_cpa
-from companion.scenario.scoring import Encounter, RunScore, ScoringConfig, score_encounter
+from companion.scenario.scoring import (
+    Encounter,
+    RunScore,
+    ScoringConfig,
+    classify_start,
+    released_times,
+    score_encounter,
+)
 
 
 def encounter_start(own: np.ndarray, target: np.ndarray, *, d_cpa_m: float = 900.0, t_cpa_s: float = 270.0,
@@ -54,13 +61,14 @@ def score_from_entry(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, cfg:
                      d_cpa_m: float = 900.0, t_cpa_s: float = 270.0, earliest_s: float | None = None
                      ) -> tuple[RunScore, list[float]]:
     """:func:`companion.scenario.scoring.score_run`, each target from its :func:`encounter_start` (not before
-    ``earliest_s``: e.g. when the own ship is under way); the score and the start times (s)."""
-    out, starts = [], []
+    ``earliest_s``: e.g. when the own ship is under way); the score and the start times (s). A stand-on
+    encounter's duty ends where own ship must keep out of the way of another vessel (``released_times``)."""
     k0 = 0 if earliest_s is None else int(np.searchsorted(t_s, earliest_s))
-    for i in range(traffic.shape[0]):
-        k = encounter_start(own[k0:], traffic[i, k0:], d_cpa_m=d_cpa_m, t_cpa_s=t_cpa_s) + k0
-        k = min(k, len(t_s) - 2)
-        starts.append(float(t_s[k]))
-        out.append(score_encounter(t_s[k:], own[k:], traffic[i, k:], cfg, encounter=encounters[i], index=i,
-                                   name=names[i]))
+    ks = [min(encounter_start(own[k0:], traffic[i, k0:], d_cpa_m=d_cpa_m, t_cpa_s=t_cpa_s) + k0, len(t_s) - 2)
+          for i in range(traffic.shape[0])]
+    encs = [encounters[i] or classify_start(own[k], traffic[i, k]) for i, k in enumerate(ks)]
+    released = released_times(t_s[k0:], own[k0:], traffic[:, k0:], encs, cfg)
+    out = [score_encounter(t_s[k:], own[k:], traffic[i, k:], cfg, encounter=encs[i], index=i, name=names[i],
+                           released_s=released[i]) for i, k in enumerate(ks)]
+    starts = [float(t_s[k]) for k in ks]
     return RunScore(tuple(out)), starts

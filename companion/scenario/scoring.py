@@ -38,7 +38,10 @@ Terms (per target; t_0 the first sample, t_c the time of the actual CPA, the min
   clip((ahead_ok - x)/(ahead_ok - ahead_serious)); 0 if it never crosses ahead.
 - P_course, P_speed (Rule 17(a)(i)): the largest course / relative speed change before the stand-on
   duty ends (time to CPA < stand_on_free_t_s or range < stand_on_free_r_m), through the deadband/full
-  ramp.
+  ramp. In a run with several vessels the duty also ends when own ship must keep out of the way of
+  another one (:func:`released_times`): Rule 17(a)(i) is a rule "where one of two vessels" gives way;
+  with a head-on, give-way or overtaking duty towards a third vessel at risk of collision the stand-on
+  vessel cannot keep her course and speed and meet it (Rule 2(b)). The 17(c) port-turn term stays.
 
 Rule score = S_safety * prod(1 - w_k P_k) over its terms; Rule 8 (observability) has no safety factor.
 A ``serious`` flag marks a clear violation: a port turn of port_full or more in a head-on or, standing
@@ -73,6 +76,8 @@ class ScoringConfig:
     onset_course_deg: float = param(5.0, min=0.0, max=90.0, doc="course change that marks an action")
     onset_speed_frac: float = param(0.1, min=0.0, max=1.0, doc="relative speed change that marks an action")
     action_required_d_cpa_m: float = param(900.0, min=0.0, doc="Paper I Table 2 d_CPA entry criterion")
+    duty_t_cpa_s: float = param(270.0, min=0.0, doc="Paper I Table 2 t_CPA entry criterion: a duty towards "
+                                "another vessel ends a stand-on duty from here (released_times)")
     r_safe_m: float = param(200.0, min=0.0, doc="S_safety = 1 from here (issue 14 median pass)")
     r_near_miss_m: float = param(100.0, min=0.0, doc="S_safety = 1 - gamma_near_miss (issue 14 minimum)")
     r_collision_m: float = param(15.0, min=0.0, doc="S_safety = 0 (sum of half-lengths)")
@@ -283,12 +288,55 @@ def _crossed_ahead(own: np.ndarray, tgt: np.ndarray) -> float | None:
     return float(ahead.min()) if ahead.size else None
 
 
+def _relative(own: np.ndarray, target: np.ndarray):
+    """Relative position and velocity of ``target`` seen from ``own`` (rows north, east, course, speed)."""
+    dp_n, dp_e = target[:, 0] - own[:, 0], target[:, 1] - own[:, 1]
+    dv_n = target[:, 3] * np.cos(target[:, 2]) - own[:, 3] * np.cos(own[:, 2])
+    dv_e = target[:, 3] * np.sin(target[:, 2]) - own[:, 3] * np.sin(own[:, 2])
+    return dp_n, dp_e, dv_n, dv_e
+
+
+def risk_of_collision(own: np.ndarray, target: np.ndarray, cfg: ScoringConfig) -> np.ndarray:
+    """(T,) bool: at each sample the CPA is ahead and predicted (straight lines, Paper I eqs. 9-10, true
+    states) closer than ``action_required_d_cpa_m``."""
+    dp_n, dp_e, dv_n, dv_e = _relative(own, target)
+    t_cpa = time_to_cpa(dp_n, dp_e, dv_n, dv_e)
+    return (t_cpa >= 0.0) & (distance_at(dp_n, dp_e, dv_n, dv_e, np.maximum(t_cpa, 0.0))
+                             < cfg.action_required_d_cpa_m)
+
+
+def released_times(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, encounters: Sequence[Encounter],
+                   cfg: ScoringConfig) -> list[float | None]:
+    """For each target own ship stands on for (crossing stand-on, overtaken), the first time at which it must
+    keep out of the way of **another** vessel (an ACTING encounter with a risk of collision before her closest
+    approach, entered as the interpreter enters it: d_CPA and 0 <= t_CPA <= ``duty_t_cpa_s``, Paper I eq. 12): its stand-on duty ends there (module docstring, Rule 2(b)). None for the other targets and when
+    no such duty arises. ``traffic`` (V, T, 4), ``encounters`` one per target."""
+    t = np.asarray(t_s, dtype=float)
+    first_duty: list[float | None] = []
+    for j, enc in enumerate(encounters):
+        if enc not in ACTING:
+            first_duty.append(None)
+            continue
+        k_cpa = int(np.argmin(np.hypot(traffic[j, :, 0] - own[:, 0], traffic[j, :, 1] - own[:, 1])))
+        dp_n, dp_e, dv_n, dv_e = _relative(own, traffic[j])
+        risk = (risk_of_collision(own, traffic[j], cfg)
+                & (time_to_cpa(dp_n, dp_e, dv_n, dv_e) <= cfg.duty_t_cpa_s))[:k_cpa + 1]
+        first_duty.append(float(t[int(np.argmax(risk))]) if risk.any() else None)
+    out: list[float | None] = []
+    for i, enc in enumerate(encounters):
+        others = [d for j, d in enumerate(first_duty) if j != i and d is not None]
+        out.append(min(others) if enc in (Encounter.STAND_ON, Encounter.OVERTAKEN) and others else None)
+    return out
+
+
 def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: ScoringConfig, *,
                     encounter: Encounter | None = None, colregs: ColregsConfig | None = None,
-                    index: int = 0, name: str = "") -> EncounterScore:
+                    index: int = 0, name: str = "", released_s: float | None = None) -> EncounterScore:
     """Score own ship (T, 4) against one target (T, 4) sampled at ``t_s`` (T,).
 
     ``encounter`` overrides the classification at the first sample (e.g. a scenario's declared situation).
+    ``released_s``: a stand-on duty ends at this time at the latest (a duty towards another vessel,
+    :func:`released_times`).
     Raises ValueError on mismatched shapes, non-finite values, fewer than two samples or time not increasing.
     """
     t = np.asarray(t_s, dtype=float)
@@ -306,13 +354,7 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
     r_cpa, t_c = float(rng[kc]), float(t[kc])
     safety = safety_score(r_cpa, cfg)
 
-    def vel(row):
-        return row[..., 3] * np.cos(row[..., 2]), row[..., 3] * np.sin(row[..., 2])
-
-    own_vn, own_ve = vel(own)
-    tgt_vn, tgt_ve = vel(target)
-    dp_n, dp_e = target[:, 0] - own[:, 0], target[:, 1] - own[:, 1]
-    dv_n, dv_e = tgt_vn - own_vn, tgt_ve - own_ve
+    dp_n, dp_e, dv_n, dv_e = _relative(own, target)
     t_cpa_pred = time_to_cpa(dp_n, dp_e, dv_n, dv_e)
     d_cpa0 = float(distance_at(dp_n[0], dp_e[0], dv_n[0], dv_e[0], max(float(t_cpa_pred[0]), 0.0)))
     required = bool(np.isfinite(t_cpa_pred[0]) and t_cpa_pred[0] > 0.0 and d_cpa0 < cfg.action_required_d_cpa_m)
@@ -331,8 +373,7 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
     # a port turn counts while there is a risk of collision (Rules 14(a), 17(c): "so as to involve risk of
     # collision"): the CPA ahead and predicted closer than action_required_d_cpa_m at that sample (true states),
     # not a route's bend with the other vessel a kilometre off after she turned away
-    d_cpa_k = distance_at(dp_n[win], dp_e[win], dv_n[win], dv_e[win], np.maximum(t_cpa_pred[win], 0.0))
-    risk = (t_cpa_pred[win] >= 0.0) & (d_cpa_k < cfg.action_required_d_cpa_m)
+    risk = risk_of_collision(own[win], target[win], cfg)
     max_stbd, max_port = float(max(dchi.max(), 0.0)), float(max(-dchi.min(), 0.0))
     port_risk = float(max(-dchi[risk].min(), 0.0)) if risk.any() else 0.0
     max_du = float(du.max())
@@ -347,6 +388,8 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
     so_course = so_speed = so_until = None
     if enc in (Encounter.STAND_ON, Encounter.OVERTAKEN):
         free = (t_c - t <= cfg.stand_on_free_t_s) | (rng <= cfg.stand_on_free_r_m)
+        if released_s is not None:
+            free |= t >= released_s
         kf = int(np.argmax(free)) if free.any() else t.size - 1
         so_until = float(t[kf])
         w = slice(0, max(kf, 1))
@@ -444,11 +487,15 @@ def score_run(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, cfg: Scorin
     traffic = np.asarray(traffic, dtype=float)
     if traffic.ndim != 3 or traffic.shape[2] != 4:
         raise ValueError(f"traffic: expected shape (V, T, 4), got {traffic.shape}")
+    own = _check("own", own, (4,))
+    encs = [(encounters[i] if encounters is not None and i < len(encounters) else None)
+            or classify_start(own[0], traffic[i, 0], colregs) for i in range(traffic.shape[0])]
+    released = released_times(t_s, own, traffic, encs, cfg)
     out = []
     for i in range(traffic.shape[0]):
-        enc = encounters[i] if encounters is not None and i < len(encounters) else None
         name = names[i] if names is not None and i < len(names) else ""
-        out.append(score_encounter(t_s, own, traffic[i], cfg, encounter=enc, colregs=colregs, index=i, name=name))
+        out.append(score_encounter(t_s, own, traffic[i], cfg, encounter=encs[i], colregs=colregs, index=i,
+                                   name=name, released_s=released[i]))
     return RunScore(tuple(out))
 
 
@@ -457,5 +504,5 @@ FROM_SCENARIO = {"head-on": Encounter.HEAD_ON, "crossing-starboard": Encounter.G
                  "crossing-port": Encounter.STAND_ON, "overtaking": Encounter.OVERTAKING, "none": None}
 
 __all__ = ["ACTING", "Encounter", "EncounterScore", "FROM_SCENARIO", "Measures", "RuleScore", "RunScore",
-           "ScoringConfig", "classify_start", "load_scoring_config", "safety_score", "score_encounter",
-           "score_run"]
+           "ScoringConfig", "classify_start", "load_scoring_config", "released_times", "risk_of_collision",
+           "safety_score", "score_encounter", "score_run"]

@@ -20,6 +20,7 @@ from companion.scenario.scoring import (
     ScoringConfig,
     classify_start,
     load_scoring_config,
+    released_times,
     safety_score,
     score_encounter,
     score_run,
@@ -181,6 +182,41 @@ def test_stand_on_turning_to_port_towards_the_give_way_vessel_is_serious():
     tgt = crossing_port()
     s = score_encounter(T, sample(own(Turn(270.0, -60.0, 6.0))), sample(tgt), CFG)
     assert s.serious and any("17(c)" in x for x in s.by_rule("17").reasons)
+
+
+# ---- conflicting obligations: a stand-on vessel and a give-way duty at once ----------------------
+
+def test_a_give_way_duty_towards_another_vessel_ends_the_stand_on_duty_but_not_rule_17c():
+    """She (from port) must give way to us and does nothing; a vessel from starboard we must give way to
+    meets us at about the same time (entered at 320 - 270 = 50 s). Turning 60 deg to starboard at 60 s for the
+    second is no Rule 17(a)(i) fault
+    towards the first (Rule 2(b)); with the first alone it is. A port turn stays a 17(c) fault either way."""
+    port = sample(crossing_port())
+    stbd = sample(on_collision_course(STRAIGHT, 270.0, 10.0, 320.0))
+    give_way = sample(own(Turn(60.0, 60.0)))
+    alone = score_run(T, give_way, port[None], CFG).encounters[0]
+    both = score_run(T, give_way, np.stack([port, stbd]), CFG).encounters
+    assert [e.encounter for e in both] == [Encounter.STAND_ON, Encounter.GIVE_WAY]
+    assert alone.by_rule("17").penalties["course_kept"] == 1.0
+    assert both[0].by_rule("17").penalties["course_kept"] == 0.0
+    assert both[0].measures.stand_on_until_s == pytest.approx(50.0, abs=1.0) and not both[0].serious
+    to_port = score_run(T, sample(own(Turn(60.0, -60.0))), np.stack([port, stbd]), CFG).encounters[0]
+    assert to_port.serious and to_port.by_rule("17").penalties["port_turn"] == 1.0
+
+
+@pytest.mark.parametrize("meet_s", [100.0, 300.0, 400.0, 550.0])
+def test_the_other_duty_begins_where_the_interpreter_would_enter_it(meet_s):
+    """Oracle from Paper I eq. 12 on straight lines: a vessel on a collision course meeting us at ``meet_s``
+    is entered when t_CPA <= 270 s, i.e. at max(0, meet_s - 270); a vessel passing 1.5 km off never is."""
+    port = sample(crossing_port())
+    stbd = sample(on_collision_course(STRAIGHT, 270.0, 10.0, meet_s))
+    released = released_times(T, sample(STRAIGHT), np.stack([port, stbd]),
+                              [Encounter.STAND_ON, Encounter.GIVE_WAY], CFG)
+    assert released[1] is None  # only a stand-on duty is released
+    assert released[0] == pytest.approx(max(0.0, meet_s - CFG.duty_t_cpa_s), abs=1.0)
+    far = sample(on_collision_course(STRAIGHT, 270.0, 10.0, meet_s, miss_m=1500.0))
+    assert released_times(T, sample(STRAIGHT), np.stack([port, far]),
+                          [Encounter.STAND_ON, Encounter.GIVE_WAY], CFG) == [None, None]
 
 
 # ---- overtaking (Rule 13) --------------------------------------------------------------------------

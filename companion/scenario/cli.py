@@ -39,6 +39,10 @@ def add_arguments(parser) -> None:
     s.add_argument("--sensors", choices=SENSOR_MODES, default=None)
     s.add_argument("--layers", choices=LAYER_SETS, default=None)
     s.add_argument("--no-plot", action="store_true")
+    rs = sub.add_parser("rescore", help="score runs again from their metrics JSON's tracks (no re-run)")
+    rs.add_argument("files", nargs="+", help="metrics JSON files written by scenario run / suite")
+    rs.add_argument("--scoring", default=None, help="YAML with a scoring section instead of config/scoring.yaml")
+    rs.add_argument("--write", action="store_true", help="store the new colregs_score in each file")
     c = sub.add_parser("campaign", help="multi-seed runs of one scenario per layer (robustness study)")
     c.add_argument("file")
     c.add_argument("--seeds", type=int, default=50, help="number of seeds (1..N)")
@@ -50,7 +54,24 @@ def add_arguments(parser) -> None:
 
 
 def main(args) -> int:
-    return {"run": _run, "suite": _suite, "campaign": _campaign}[args.scenario_cmd](args)
+    return {"run": _run, "suite": _suite, "campaign": _campaign, "rescore": _rescore}[args.scenario_cmd](args)
+
+
+def _rescore(args) -> int:
+    from companion.scenario.rescore import rescore_file, summary
+    from companion.scenario.scoring import load_scoring_config
+
+    cfg = load_scoring_config(args.scoring)
+    bad = 0
+    for f in args.files:
+        try:
+            old, new = rescore_file(Path(f), cfg, write=args.write)
+        except (OSError, ValueError) as exc:
+            print(f"{f}: cannot rescore: {exc}")
+            bad += 1
+            continue
+        print(summary(f, old, new))
+    return 1 if bad else 0
 
 
 def run_one(sc, out: Path, plot: bool = True, stem: str | None = None, bcmpc_file: Path | None = None) -> dict:

@@ -116,12 +116,19 @@ class HighLevelPlan:
 
 def mission_points(mission: Mission, start_ne: tuple[float, float]) -> tuple[np.ndarray, list[int]]:
     """(K+1, 2): the start and the mission's waypoints, consecutive duplicates dropped, and for each point
-    the index of its waypoint in the mission (-1 for the start)."""
+    the index of its waypoint in the mission (-1 for the start).
+
+    Leading waypoints within their acceptance radius of the start are reached, not legs (as
+    ``core.mission_trajectory`` does): the start waypoint of a mission is where the boat engages, ~1 m
+    behind it at speed, and passing it again at node 1 would make the OCP infeasible (IPOPT then ran to
+    its CPU-time limit and the plan fell back)."""
     out, which = [start_ne], [-1]
     for i, w in enumerate(mission.waypoints):
-        if math.hypot(w.north_m - out[-1][0], w.east_m - out[-1][1]) > 1e-6:
-            out.append((w.north_m, w.east_m))
-            which.append(i)
+        gap = math.hypot(w.north_m - out[-1][0], w.east_m - out[-1][1])
+        if gap <= 1e-6 or (len(out) == 1 and gap <= w.acceptance_radius_m):
+            continue
+        out.append((w.north_m, w.east_m))
+        which.append(i)
     return np.asarray(out, dtype=float), which
 
 
@@ -195,7 +202,7 @@ def plan_mission(mission: Mission, chart: Chart, model: VesselModel, cfg: HighLe
     speeds = [leg_speeds(mission, cfg)[i] for i in which[1:]]  # the speed of each leg, towards its end
     straight = straight_legs(points, speeds) if len(points) >= 2 else None
     if straight is None:
-        return HighLevelPlan("refused", "the mission's waypoints are all at the start position", "")
+        return HighLevelPlan("refused", "the mission's waypoints are all within their acceptance radius of the start", "")
     t_straight = straight.times_s[-1]
 
     grid = Grid.around(points, cfg.grid_pad_m, cfg.grid_cell_m)

@@ -207,3 +207,24 @@ def test_plan_starts_from_the_vessel_state(model, cfg):
     v_rel = 6.0 * np.array([math.cos(0.3), math.sin(0.3)]) - np.array([0.5, 0.0])
     assert z0[3] == pytest.approx(v_rel @ [math.cos(0.3), math.sin(0.3)], abs=1e-6)
     assert (plan.trajectory.north_m[-1], plan.trajectory.east_m[-1]) == pytest.approx((2000.0, 0.0), abs=1.0)
+
+
+@pytest.mark.parametrize("course_deg", [0.0, 30.0])
+def test_plan_at_engagement_past_the_start_waypoint_is_optimal_within_its_iteration_budget(model, cfg, course_deg):
+    # a scenario or an uploaded mission starts with the waypoint the boat engages at; at 5 m/s the boat is
+    # ~0.8 m past it when the plan starts. It is reached, not a leg: passing it again at node 1 made the OCP
+    # infeasible (IPOPT ran to its CPU-time limit on every paper scenario and the plan fell back)
+    c = math.cos(math.radians(course_deg)), math.sin(math.radians(course_deg))
+    own = VesselState(0.0, 0.8 * c[0], 0.8 * c[1], 5.0, math.radians(course_deg), math.radians(course_deg), 0.0)
+    mission = Mission((Waypoint(0.0, 0.0, 5.0), Waypoint(1500.0 * c[0], 1500.0 * c[1], 5.0),
+                       Waypoint(1500.0 * c[0] + 800.0, 1500.0 * c[1] + 800.0, 5.0)))
+    budget = dataclasses.replace(cfg, ipopt_max_iter=40)
+    plan = plan_mission(mission, Chart(), model, budget, start=own)
+    assert plan.status == "optimal" and plan.source == "ocp", plan.reason
+    assert plan.ocp_iterations <= 40
+    z = plan.states.z
+    along = (z[:, 0] - own.north_m) * c[0] + (z[:, 1] - own.east_m) * c[1]
+    assert along.min() >= -1e-6  # never back towards the start waypoint
+    d_wp2 = np.hypot(z[:, 0] - 1500.0 * c[0], z[:, 1] - 1500.0 * c[1]).min()
+    assert d_wp2 <= mission.waypoints[1].acceptance_radius_m + 1e-3  # the next waypoint is still passed
+    assert z[-1, :2] == pytest.approx([1500.0 * c[0] + 800.0, 1500.0 * c[1] + 800.0], abs=1.0)

@@ -90,6 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     out = Path(args.out)
     rows = [HEADER]
+    runs = []
     for path in scenario_files():
         if args.only and path.stem not in args.only:
             continue
@@ -100,11 +101,22 @@ def main(argv: list[str] | None = None) -> int:
 
             run_one(sc, out, plot=False)
         if js.exists():
-            rows.append(row(json.loads(js.read_text()), sc.paper))
+            runs.append(json.loads(js.read_text()))
+            rows.append(row(runs[-1], sc.paper))
         else:
             rows.append(f"| {sc.name} | not run | | | | | | | | | |")
+    rows += ["", summary(runs)]
     print("\n".join(rows))
     return 0
+
+
+def summary(runs: list[dict]) -> str:
+    """Collisions, entries into a target's BC-MPC collision region D0 and the closest pass over the runs."""
+    vessels = [v for m in runs for v in m["vessels"]]
+    closest = min((v["min_distance_m"] for v in vessels), default=float("nan"))
+    return (f"{len(runs)} runs, {len(vessels)} vessels: {sum(m['collision'] for m in runs)} collisions, "
+            f"{sum(v['entered_bcmpc_collision_region'] for v in vessels)} inside a target's BC-MPC D0, closest "
+            f"pass {closest:.0f} m; {sum(bool(m.get('mission_refused')) for m in runs)} missions refused.")
 
 
 if __name__ == "__main__":

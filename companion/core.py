@@ -229,6 +229,19 @@ def mission_trajectory(mission: Mission, start_ne: tuple[float, float], start_ti
     return DesiredTrajectory(tuple(t), tuple(p[:, 0]), tuple(p[:, 1]))
 
 
+def plan_speed_fields(res, nominal: DesiredTrajectory | None) -> dict:
+    """The plan record's speed fields: the chosen plan's top speed reference over its horizon (U_max), the
+    BC-MPC's speed cap in force and the nominal speed it came from, which rule decided (normal, cap_exception,
+    all_in_collision), and where the nominal trajectory ends (a plan past it runs on its extension)."""
+    out = {"U_max": round(float(np.max(res.plan.arrays(res.times_s)[0])), 3)} if hasattr(res.plan, "arrays") else {}
+    if hasattr(res, "speed_cap_mps"):
+        out.update(cap=round(float(res.speed_cap_mps), 3), U_nom=round(float(res.nominal_speed_mps), 3),
+                   rule=res.decided_by)
+    if nominal is not None:
+        out["nominal_end_t"] = round(float(nominal.times_s[-1]), 1)
+    return out
+
+
 def at_time(state: VesselState, t_s: float) -> VesselState:
     """The own-ship state dead-reckoned (constant course and speed) to ``t_s``."""
     dt = t_s - state.time_s
@@ -735,6 +748,7 @@ class AutonomyCore:
             self.sink.record("plan", now, {
                 "plan_t": out.time_s, "compute_ms": round(out.compute_s * 1e3, 3), "switched": switched,
                 "all_in_collision": bool(res.all_in_collision), "tracks": len(self._plan_tracks),
+                **plan_speed_fields(res, self._nominal),
                 "north": [round(float(v), 1) for v in cn[::step]], "east": [round(float(v), 1) for v in ce[::step]]})
         for listener in self.plan_listeners:
             listener(out, self._plan_tracks)

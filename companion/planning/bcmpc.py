@@ -186,6 +186,13 @@ class BcmpcResult:
     valid: np.ndarray = field(repr=False)
     cost: np.ndarray = field(repr=False)
     cost_terms: dict[str, float] = field(default_factory=dict)
+    #: the speed cap in force (m/s), the nominal speed it was computed from, and which rule picked the
+    #: candidate set: "normal" (cap held, a free candidate), "cap_exception" (only faster candidates were
+    #: free), "all_in_collision" (every candidate enters a collision region; cap held),
+    #: "no_candidate_within_cap" (none is valid within the cap: not capped)
+    speed_cap_mps: float = float("nan")
+    nominal_speed_mps: float = float("nan")
+    decided_by: str = "normal"
 
     @property
     def chosen_north_east(self) -> tuple[np.ndarray, np.ndarray]:
@@ -470,15 +477,19 @@ class BranchingCourseMpc:
         collide = np.bincount(ki, weights=inside, minlength=k) > 0
         return avoid, collide
 
-    def speed_cap(self, traj: DesiredTrajectory, time_s: float) -> float:
-        """The highest speed reference: ``max_speed_factor`` x the fastest speed of the desired trajectory
-        (or of :attr:`speed_reference_of` when set) over the horizon, never above U_max,LOS (eq. 23's sat)."""
+    def nominal_speed(self, traj: DesiredTrajectory, time_s: float) -> float:
+        """The fastest speed of the desired trajectory (or of :attr:`speed_reference_of` when set) over the
+        horizon: the speed the cap is relative to."""
         traj = self.speed_reference_of if self.speed_reference_of is not None else traj
         ts = np.asarray(traj.times_s)
         seg_u = np.hypot(np.diff(traj.north_m), np.diff(traj.east_m)) / np.diff(ts)
         on = (ts[1:] >= time_s) & (ts[:-1] <= time_s + self.config.horizon_s)
-        u_t = float(seg_u[on].max()) if on.any() else float(seg_u[-1])
-        return min(self.config.los_max_speed_mps, self.config.max_speed_factor * u_t)
+        return float(seg_u[on].max()) if on.any() else float(seg_u[-1])
+
+    def speed_cap(self, traj: DesiredTrajectory, time_s: float) -> float:
+        """The highest speed reference: ``max_speed_factor`` x :meth:`nominal_speed`, never above U_max,LOS
+        (eq. 23's sat)."""
+        return min(self.config.los_max_speed_mps, self.config.max_speed_factor * self.nominal_speed(traj, time_s))
 
     def port_turns(self, tree: _Tree, course_rad: float) -> np.ndarray:
         """(K,) True for candidates whose desired course goes more than the tolerance to port of
@@ -514,12 +525,16 @@ class BranchingCourseMpc:
         valid = tree.valid
         if not valid.any():  # cannot happen with the zero sample, but never return nothing
             valid = np.ones_like(valid)
-        fast = tree.u_d.max(axis=1) > self.speed_cap(traj, time_s) + 1e-9
+        cap = self.speed_cap(traj, time_s)
+        fast = tree.u_d.max(axis=1) > cap + 1e-9
         # catching up with p_d(t) never at any speed (Paper F eq. 23 sat): faster only when that alone stays out of
         # every collision region; when every candidate enters one, speed buys nothing (it chose 13 m/s for p_d)
         slow_free, fast_free = (valid & ~fast & ~collide).any(), (valid & fast & ~collide).any()
-        if (slow_free or not fast_free) and (valid & ~fast).any():
+        capped = (slow_free or not fast_free) and (valid & ~fast).any()
+        if capped:
             valid = valid & ~fast
+        decided = ("normal" if slow_free else "all_in_collision") if capped else \
+            "cap_exception" if fast_free and (valid & ~fast).any() else "no_candidate_within_cap"
         if self.no_port_turn_from is not None:
             port = self.port_turns(tree, self.no_port_turn_from)
             if (valid & ~port & ~collide).any():  # "if the circumstances of the case admit" (Rule 17(c))
@@ -538,4 +553,5 @@ class BranchingCourseMpc:
         return BcmpcResult(plan=plan, chosen=chosen, all_in_collision=bool(collide[valid].all()),
                            switched_speed=bool(tran_u[chosen]), switched_course=bool(tran_chi[chosen]),
                            times_s=tree.times, north_m=tree.north, east_m=tree.east, valid=tree.valid,
-                           cost=masked, cost_terms={k2: float(v[chosen]) for k2, v in terms.items()})
+                           cost=masked, cost_terms={k2: float(v[chosen]) for k2, v in terms.items()},
+                           speed_cap_mps=cap, nominal_speed_mps=self.nominal_speed(traj, time_s), decided_by=decided)

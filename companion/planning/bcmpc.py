@@ -526,7 +526,9 @@ class BranchingCourseMpc:
         if not valid.any():  # cannot happen with the zero sample, but never return nothing
             valid = np.ones_like(valid)
         cap = self.speed_cap(traj, time_s)
-        fast = tree.u_d.max(axis=1) > cap + 1e-9
+        # a plan that starts above the cap (the cap fell: the nominal's slower last segment) may hold or slow down;
+        # measured against the cap alone every candidate was "fast", the cap lapsed and the speed ratcheted up
+        fast = tree.u_d.max(axis=1) > max(cap, u_d0) + 1e-9
         # catching up with p_d(t) never at any speed (Paper F eq. 23 sat): faster only when that alone stays out of
         # every collision region; when every candidate enters one, speed buys nothing (it chose 13 m/s for p_d)
         slow_free, fast_free = (valid & ~fast & ~collide).any(), (valid & fast & ~collide).any()

@@ -30,6 +30,31 @@ def _top_speed(res, t0):
     return max(res.plan.reference(float(t)).speed_mps for t in np.arange(t0, t0 + 80.0))
 
 
+def test_a_speed_reference_above_a_fallen_cap_does_not_ratchet_up_near_the_goal():
+    """40 s past the nominal's end, the boat 500 m behind p_d(t) (late after the encounters) and still at
+    6.2 m/s, just above the cap of 1.25 x 4.8 = 6.0 m/s: every candidate started above the cap, the cap
+    lapsed and the plan asked for 13.73 m/s (the demo's run 3 spike, 1036-1047 s, to the hundredth). Now a plan
+    above the cap may hold or slow down, never speed up; over 12 iterations of 5 s it never rises."""
+    t = 945.0
+    planner = BranchingCourseMpc(BcmpcConfig(), DEMO_MODEL)
+    planner.speed_reference_of = NOMINAL
+    north, speed = 5424.0 + 4.8 * 40.0 - 500.0, 6.2
+    planner.previous = _held(speed, t)
+    tops = []
+    for _ in range(12):
+        own = VesselState(t, north, 0.0, speed, 0.0, 0.0, 0.0)
+        res = planner.step(own, [], NOMINAL, t)
+        assert res.speed_cap_mps == pytest.approx(6.0, abs=0.01)
+        assert res.nominal_speed_mps == pytest.approx(4.8, abs=0.01)
+        assert res.decided_by == "normal"
+        tops.append(_top_speed(res, t))
+        # the boat follows the plan for one period (ideal tracking)
+        north += sum(res.plan.reference(t + k * 0.5).speed_mps * 0.5 for k in range(10))
+        t += 5.0
+        speed = res.plan.reference(t).speed_mps
+    assert max(tops) <= 6.2 + 1e-6  # was 13.73 m/s at the first iteration
+
+
 def test_the_record_names_the_cap_its_nominal_speed_and_the_rule_that_decided():
     own = VesselState(0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0)
     res = BranchingCourseMpc(BcmpcConfig(), MODEL).step(own, [], TRAJ, 0.0)

@@ -232,11 +232,12 @@ def mission_trajectory(mission: Mission, start_ne: tuple[float, float], start_ti
 def plan_speed_fields(res, nominal: DesiredTrajectory | None) -> dict:
     """The plan record's speed fields: the chosen plan's top speed reference over its horizon (U_max), the
     BC-MPC's speed cap in force and the nominal speed it came from, which rule decided (normal, cap_exception,
-    all_in_collision), and where the nominal trajectory ends (a plan past it runs on its extension)."""
+    all_in_collision), the Rule 17(c) / 14(a) filters applied or waived, and where the nominal trajectory ends
+    (a plan past it runs on its extension)."""
     out = {"U_max": round(float(np.max(res.plan.arrays(res.times_s)[0])), 3)} if hasattr(res.plan, "arrays") else {}
     if hasattr(res, "speed_cap_mps"):
         out.update(cap=round(float(res.speed_cap_mps), 3), U_nom=round(float(res.nominal_speed_mps), 3),
-                   rule=res.decided_by)
+                   rule=res.decided_by, filters=list(res.course_filters))
     if nominal is not None:
         out["nominal_end_t"] = round(float(nominal.times_s[-1]), 1)
     return out

@@ -193,6 +193,9 @@ class BcmpcResult:
     speed_cap_mps: float = float("nan")
     nominal_speed_mps: float = float("nan")
     decided_by: str = "normal"
+    #: the Rule 17(c) / 14(a) port-turn filters in force: "rule17c", "rule14a" (applied) or "..._waived" (no
+    #: candidate kept would stay out of every collision region, so none was dropped)
+    course_filters: tuple[str, ...] = ()
 
     @property
     def chosen_north_east(self) -> tuple[np.ndarray, np.ndarray]:
@@ -537,14 +540,19 @@ class BranchingCourseMpc:
             valid = valid & ~fast
         decided = ("normal" if slow_free else "all_in_collision") if capped else \
             "cap_exception" if fast_free and (valid & ~fast).any() else "no_candidate_within_cap"
+        filters = []  # the course filters in force: applied, or waived (no candidate kept would stay free)
         if self.no_port_turn_from is not None:
             port = self.port_turns(tree, self.no_port_turn_from)
-            if (valid & ~port & ~collide).any():  # "if the circumstances of the case admit" (Rule 17(c))
+            applied = bool((valid & ~port & ~collide).any())  # "if the circumstances of the case admit" (17(c))
+            if applied:
                 valid = valid & ~port
+            filters.append("rule17c" if applied else "rule17c_waived")
         if self.no_port_turn_head_on is not None:
             port = self.port_turns_before(tree, *self.no_port_turn_head_on)
-            if (valid & ~port & ~collide).any():  # Rule 14(a): each alters her course to starboard
+            applied = bool((valid & ~port & ~collide).any())  # Rule 14(a): each alters her course to starboard
+            if applied:
                 valid = valid & ~port
+            filters.append("rule14a" if applied else "rule14a_waived")
         masked = np.where(valid, cost, np.inf)
         chosen = int(np.argmin(masked))
         p = tree.params[chosen]
@@ -556,4 +564,5 @@ class BranchingCourseMpc:
                            switched_speed=bool(tran_u[chosen]), switched_course=bool(tran_chi[chosen]),
                            times_s=tree.times, north_m=tree.north, east_m=tree.east, valid=tree.valid,
                            cost=masked, cost_terms={k2: float(v[chosen]) for k2, v in terms.items()},
-                           speed_cap_mps=cap, nominal_speed_mps=self.nominal_speed(traj, time_s), decided_by=decided)
+                           speed_cap_mps=cap, nominal_speed_mps=self.nominal_speed(traj, time_s), decided_by=decided,
+                           course_filters=tuple(filters))

@@ -78,3 +78,18 @@ def test_the_cap_exception_is_recorded_when_only_faster_candidates_stay_out_of_c
     assert res.decided_by == "cap_exception" and not res.all_in_collision
     assert _top_speed(res, 0.0) > res.speed_cap_mps
     assert math.isfinite(res.cost[res.chosen])
+
+
+def test_the_record_says_whether_the_rule_17c_filter_was_applied_or_waived():
+    """Standing on with a crossing vessel on the port side: on a route bending to port the filter drops the port
+    turns ("rule17c"); with a vessel on top of us no candidate stays free, the filter is waived and says so."""
+    own = VesselState(0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0)
+    to_port = DesiredTrajectory.from_waypoints([(0, 0), (100, 0), (1500, -1400)], 5.0)
+    planner = BranchingCourseMpc(BcmpcConfig(), MODEL)
+    planner.no_port_turn_from = 0.0
+    res = planner.step(own, [Track(1, 0.0, 400.0, -500.0, 0.0, 5.0)], to_port, 0.0)
+    assert res.course_filters == ("rule17c",)
+    assert plan_speed_fields(res, to_port)["filters"] == ["rule17c"]
+    planner.reset()
+    res = planner.step(own, [Track(1, 0.0, 0.0, 0.0, 5.0, 0.0)], to_port, 0.0)
+    assert res.course_filters == ("rule17c_waived",) and res.all_in_collision

@@ -258,6 +258,26 @@ def run_log_from(scenario, pipeline: str, truth, records: list[dict], engage_tim
     return log
 
 
+def speed_reference_summary(records: list[dict]) -> dict:
+    """The speed reference the controller followed and what bounded it, from the companion's ``ref`` and ``plan``
+    records: its maximum U_d and when, how many plans each rule of the BC-MPC's speed cap decided, the plans
+    whose top speed reference was above the cap in force (time, U_max, cap, rule), and the Rule 17 stand-on
+    phase changes (time, track, phase, reason)."""
+    refs = [r for r in records if r["kind"] == "ref"]
+    plans = [r for r in records if r["kind"] == "plan"]
+    top = max(refs, key=lambda r: r["U_d"]) if refs else None
+    rules: dict[str, int] = {}
+    for p in plans:
+        if "rule" in p:
+            rules[p["rule"]] = rules.get(p["rule"], 0) + 1
+    return {"max_U_d_mps": top["U_d"] if top else None, "max_U_d_at_s": round(top["t"], 1) if top else None,
+            "plan_rules": rules,
+            "plans_above_cap": [[round(p["t"], 1), p["U_max"], p["cap"], p["rule"]] for p in plans
+                                if "cap" in p and p["U_max"] > p["cap"] + 1e-3],
+            "stand_on_phases": [[round(r["t"], 1), r["track"], r["phase"], r["reason"]] for r in records
+                                if r["kind"] == "stand_on"]}
+
+
 def autopilot_timeouts(params: dict, speedup: float) -> dict[str, float]:
     """The autopilot's throttle-failsafe timeout FS_TIMEOUT (simulated seconds) scaled by the speed-up, like
     the companion's freshness limits (:func:`_companion_config`): the same wall-clock tolerance as at 1x.
@@ -436,6 +456,7 @@ def main(args) -> int:
         "scheduler_stats_ms": stats["tasks"] if stats else None,
         "pipeline_counts": stats["counts"] if stats else None,
         "ais_vessel_sent_by_sitl": traffic.sent["ais_vessel"],
+        "speed_reference": speed_reference_summary(records),
     })
     if stats:
         st = stats["tasks"].get(f"shortterm_{args.pipeline}", {})
@@ -454,6 +475,11 @@ def main(args) -> int:
     print(f"  collision: {'YES' if m['collision'] else 'no'}; COLREGs labels: {', '.join(m['colregs_labels_set'])}; "
           f"plan switches {m['plan_switches']}; short-term mean {m['compute_ms']['short_term_mean'] or math.nan:.1f} "
           f"ms; wall time {wall_s:.0f} s")
+    sp = m["speed_reference"]
+    if sp["max_U_d_mps"] is not None:
+        print(f"  speed reference: max U_d {sp['max_U_d_mps']:.2f} m/s at t={sp['max_U_d_at_s']:.0f} s; plans by rule "
+              f"{', '.join(f'{k} {v}' for k, v in sorted(sp['plan_rules'].items())) or 'none'}; "
+              f"{len(sp['plans_above_cap'])} above the cap in force")
     score = m["colregs_score"]
     for e in score["encounters"]:
         worst = min(e["rules"], key=lambda r: r["score"])

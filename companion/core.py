@@ -153,6 +153,7 @@ class ShortTermOutcome:
     error: str | None
     compute_s: float
     idle: str | None = None  # why it did not plan (not engaged, no mission): not a failure
+    followed: object | None = None  # the DesiredTrajectory it planned on (the nominal, or a mid-level plan)
 
 
 @dataclass(frozen=True)
@@ -229,17 +230,22 @@ def mission_trajectory(mission: Mission, start_ne: tuple[float, float], start_ti
     return DesiredTrajectory(tuple(t), tuple(p[:, 0]), tuple(p[:, 1]))
 
 
-def plan_speed_fields(res, nominal: DesiredTrajectory | None) -> dict:
+def plan_speed_fields(res, nominal: DesiredTrajectory | None, followed: DesiredTrajectory | None = None) -> dict:
     """The plan record's speed fields: the chosen plan's top speed reference over its horizon (U_max), the
     BC-MPC's speed cap in force and the nominal speed it came from, which rule decided (normal, cap_exception,
-    all_in_collision), the Rule 17(c) / 14(a) filters applied or waived, and where the nominal trajectory ends
-    (a plan past it runs on its extension)."""
+    all_in_collision), the Rule 17(c) / 14(a) filters applied or waived, where the nominal trajectory ends
+    (a plan past it runs on its extension), and the speed of the trajectory it planned on at the plan time
+    (U_follow) and whether that was the nominal or a mid-level plan (follows)."""
     out = {"U_max": round(float(np.max(res.plan.arrays(res.times_s)[0])), 3)} if hasattr(res.plan, "arrays") else {}
     if hasattr(res, "speed_cap_mps"):
         out.update(cap=round(float(res.speed_cap_mps), 3), U_nom=round(float(res.nominal_speed_mps), 3),
                    rule=res.decided_by, filters=list(res.course_filters))
     if nominal is not None:
         out["nominal_end_t"] = round(float(nominal.times_s[-1]), 1)
+    if followed is not None and res.times_s is not None and len(res.times_s):
+        _, _, vn, ve = followed.sample(float(res.times_s[0]))
+        out["U_follow"] = round(float(np.hypot(vn, ve)), 3)
+        out["follows"] = "nominal" if followed is nominal else "mid level"
     return out
 
 
@@ -714,7 +720,7 @@ class AutonomyCore:
         except Exception as exc:  # reported on the loop thread; the controller follows the leg
             return ShortTermOutcome(release, None, None, f"{type(exc).__name__}: {exc}", time.perf_counter() - t0)
         self._plan_tracks = tracks
-        return ShortTermOutcome(release, res.plan, res, None, time.perf_counter() - t0)
+        return ShortTermOutcome(release, res.plan, res, None, time.perf_counter() - t0, followed=traj)
 
     def on_short_term(self, out: ShortTermOutcome) -> None:
         if out.idle is not None:
@@ -749,7 +755,7 @@ class AutonomyCore:
             self.sink.record("plan", now, {
                 "plan_t": out.time_s, "compute_ms": round(out.compute_s * 1e3, 3), "switched": switched,
                 "all_in_collision": bool(res.all_in_collision), "tracks": len(self._plan_tracks),
-                **plan_speed_fields(res, self._nominal),
+                **plan_speed_fields(res, self._nominal, out.followed),
                 "north": [round(float(v), 1) for v in cn[::step]], "east": [round(float(v), 1) for v in ce[::step]]})
         for listener in self.plan_listeners:
             listener(out, self._plan_tracks)

@@ -63,7 +63,11 @@ def test_the_record_names_the_cap_its_nominal_speed_and_the_rule_that_decided():
     fields = plan_speed_fields(res, TRAJ)
     assert fields["cap"] == 6.25 and fields["U_nom"] == 5.0 and fields["rule"] == "normal"
     assert fields["U_max"] == pytest.approx(_top_speed(res, 0.0), abs=1e-3) and fields["U_max"] <= 6.25
-    assert fields["nominal_end_t"] == 1000.0
+    assert fields["nominal_end_t"] == 1000.0 and "U_follow" not in fields
+    fast = DesiredTrajectory.from_waypoints([(0, 0), (5000, 0)], 7.0)  # a mid-level plan, followed
+    assert plan_speed_fields(res, TRAJ, TRAJ)["follows"] == "nominal"
+    assert (plan_speed_fields(res, TRAJ, fast)["U_follow"], plan_speed_fields(res, TRAJ, fast)["follows"]) == (
+        7.0, "mid level")
     # a vessel on top of us: every candidate enters her collision region, the cap holds
     res = BranchingCourseMpc(BcmpcConfig(), MODEL).step(own, [Track(1, 0.0, 0.0, 0.0, 5.0, 0.0)], TRAJ, 0.0)
     assert res.decided_by == "all_in_collision" and _top_speed(res, 0.0) <= 6.25 + 1e-9

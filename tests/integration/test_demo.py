@@ -42,6 +42,9 @@ def test_demo_runs_the_harbour_approach_in_the_companion_process_and_writes_the_
     assert any("STAND-ON" in x["text"] for x in m["colregs_labels_seen"]), msgs  # O1, over MAVLink AIS
     assert len(m["vessels"]) == 5 and not m["collision"] and m["verdict"] == ["ok"]
     assert m["static_min_distance_m"] > 100.0
+    sp = m["speed_reference"]  # every plan says what bounded its speed; none above the cap in force
+    assert sum(sp["plan_rules"].values()) == m["plan_iterations"] > 0 and sp["plans_above_cap"] == []
+    assert sp["max_U_d_mps"] <= 1.25 * 6.0 + 1e-6
     assert "verdict: ok (exit status 0)" in out and "nearest O2-overtaken" in out
 
 

@@ -49,6 +49,7 @@ mid_level:
   no_change_deg: 3.0
   rule8_margin_deg: 2.0  # a change pushed up to the minimum goes to minimum + this
   rule8_restore_deg: 5.0  # a start this close to the held course returns to it (tracking error, not a turn)
+  rule8_window_steps: 11  # Rule 8 decided and checked on the first 11 steps (60 s executed + the BC-MPC lookahead)
   reference: trajectory        # trajectory (Paper G eqs. 12-13) | path (eqs. 14-15)
   solver:
     name: ipopt  # ipopt | fatrop (docs/mid-level.md, Solve time)

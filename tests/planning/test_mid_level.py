@@ -129,7 +129,9 @@ def test_free_water_follows_the_nominal_and_huber_lift_is_exact(planner):
     assert res.ok, res.reason
     p = res.plan
     assert abs(p.east_m[-1]) < 1.0  # back on the track
-    assert _rule8(p)
+    assert p.east_m.min() > -1.0  # without overshooting it
+    # nobody to keep clear of: the return is no collision-avoidance manoeuvre, Rule 8 leaves it alone
+    assert not res.rule8_adjusted and len(res.iterations) == 1
     assert res.homotopy_steps == 1  # no moving obstacle: the slack changes nothing, one step is the homotopy
     # the lifted Huber (eqs. 20-21) equals K_p sum H(rho) of eq. 19 at the solution
     rho = np.column_stack([p.north_m[1:], p.east_m[1:]]) - p.reference_ne

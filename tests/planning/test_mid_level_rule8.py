@@ -5,11 +5,14 @@ import math
 import numpy as np
 import pytest
 
+from companion.colregs.geometry import Situation
 from companion.planning.mid_level.rule8 import (
     HOLD_STEP_RAD,
+    applies,
     apparent_changes_deg,
     commanded_anchor,
     course_before_manoeuvre,
+    decide,
     manoeuvre_runs,
     passes,
     restore_bound,
@@ -105,3 +108,56 @@ def test_a_manoeuvre_under_way_at_the_handover_is_found():
     assert course_before_manoeuvre(profile([0, 0, 0, 0, 1, 1] + [0] * 30), 6, H, 3.0) is None
     # a gradual turn through the handover is under way
     assert math.degrees(course_before_manoeuvre(profile([3.5] * 10 + [0] * 26), 6, H, 3.0)) == pytest.approx(5.0)
+
+
+def test_rule8_applies_to_collision_avoidance_not_to_a_return_to_the_route():
+    closing, opening = np.linspace(900.0, 400.0, 37), np.linspace(570.0, 900.0, 37)
+    assert not applies([])  # nobody around
+    assert not applies([Situation.SF, Situation.SF], [closing, closing])  # every vessel safe
+    assert applies([Situation.GW], [closing]) and applies([Situation.SO]) and applies([Situation.OT], [closing])
+    # rule-13-overtaking at 360 s: the overtaken vessel 570 m astern and dropping back (still labelled OT)
+    assert not applies([Situation.OT], [opening])
+    assert applies([Situation.OT, Situation.HO], [opening, closing])  # but a head-on vessel coming: it does
+
+
+def _decide(course, labels, held=None, before=None, ranges=None):
+    return decide(course, labels, held, before, H, 30.0, 3.0, 5.0, 2.0, ranges)
+
+
+def test_the_decision_before_the_last_step():
+    """rule8.decide on the iterate the last homotopy step starts from: free, held, rounded up, or returned."""
+    closing = [np.linspace(900.0, 400.0, 37)]
+    ret = profile([-1.0] * 10 + [0] * 26)  # a 10 deg return to the route, 1 deg per step
+    # nobody in the way (or only a vessel passed and opening): no bounds, the return is left to the tracking cost
+    d = _decide(ret, [Situation.OT], held=math.radians(5.0), ranges=[np.linspace(570.0, 900.0, 37)])
+    assert not d.applies and d.bounds is None
+    # giving way: the 10 deg is neither none nor readily apparent, so it is held (under 15 deg) ...
+    d = _decide(ret, [Situation.GW], ranges=closing)
+    assert d.applies
+    lb, ub = d.bounds
+    assert np.all(lb[:10] >= -HOLD_STEP_RAD) and np.all(ub[:10] <= HOLD_STEP_RAD)
+    # ... and a 20 deg turn rounded up to 30 + 2 deg in two steps of at least 16 deg each
+    d = _decide(profile([0, 5, 10, 5, 0] + [0] * 31), [Situation.GW], ranges=closing)
+    lb, _ub = d.bounds
+    assert np.count_nonzero(lb >= math.radians(16.0) - 1e-12) == 2
+    # a 3 deg tracking error off the held course (m04: 27.4 for 29.8 deg): the first step returns to it
+    held = math.radians(29.8)
+    d = _decide(np.radians([27.4] * 37), [Situation.GW], held=held, ranges=closing)
+    assert d.anchor_rad == held and d.hold_first
+    lb, ub = d.bounds
+    assert lb[0] == pytest.approx(held - math.radians(27.4) - HOLD_STEP_RAD)
+    assert ub[0] == pytest.approx(held - math.radians(27.4) + HOLD_STEP_RAD)
+    # a readily apparent turn is kept (at least 16 deg in each of its two steps) and every other step held, so
+    # the solve can neither shrink it nor add a small change elsewhere; none stays none
+    lb, ub = _decide(profile([0, 16, 16] + [0] * 33), [Situation.HO], ranges=closing).bounds
+    assert np.all(lb[1:3] >= math.radians(16.0)) and np.all(np.delete(ub, [1, 2]) <= HOLD_STEP_RAD)
+    lb, ub = _decide(profile([0] * 36), [Situation.HO], ranges=closing).bounds
+    assert np.all(lb >= -HOLD_STEP_RAD) and np.all(ub <= HOLD_STEP_RAD)
+    # a 10 deg change that is needed to keep clear (holding it would run into an ellipse) is rounded up instead
+    _lb, ub = decide(ret, [Situation.GW], None, None, H, 30.0, 3.0, 5.0, 2.0, closing, clear=lambda c: False).bounds
+    assert np.count_nonzero(ub <= -math.radians(16.0) + 1e-12) == 2 and np.all(ub[:10] <= 0.0)
+    # the continuation of a manoeuvre under way (m01: 17 of a 32 deg turn sailed): checked from the course before
+    d = _decide(np.radians([22.0] * 37), [Situation.HO], before=math.radians(5.0), ranges=closing)
+    assert d.anchor_rad == math.radians(5.0) and not d.hold_first and d.bounds is not None
+    lb, _ub = d.bounds
+    assert math.degrees(math.radians(17.0) + lb[0] + lb[1]) >= 32.0 - 1e-6  # pushed on to 30 + 2 deg, not held

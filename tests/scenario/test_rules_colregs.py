@@ -89,13 +89,10 @@ def test_rule_13_overtaking_does_not_cut_ahead(overtaking):
     assert enc["encounter"] == "overtaking" and not enc["serious"], _rule(enc, "13")
 
 
-@pytest.mark.xfail(strict=True, reason="finding (issue 12/14): after the overtaking the boat ends the mission "
-                   "parallel to the route, 105 m off it (course -0.7 deg from 360 s): the mid level's Rule-8 check "
-                   "across plans (rule8_restore_deg) takes the small return as tracking error; with it off the "
-                   "return crosses the route and overshoots (69 m the other side at 540 s)")
 def test_rule_13_overtaking_returns_to_the_route_once_past_and_clear(overtaking):
     """With nobody in the way the boat follows its mission: once past and clear (600 m ahead of her bow) it
-    is back on the route (inside her 75 m lane) before the run ends."""
+    is back on the route (inside her 75 m lane) before the run ends. The return is no collision-avoidance
+    manoeuvre (she drops astern), so Rule 8 does not hold it into an offset (it did: 105 m off, parallel)."""
     log, _m = overtaking
     x, y = _target_frame(log)
     assert ((x > 600.0) & (np.abs(y) < 75.0)).any(), float(np.abs(y[x > 600.0]).min())

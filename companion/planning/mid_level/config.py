@@ -110,6 +110,9 @@ class MidLevelConfig:
                                      doc="a start off the previous plan's held course by less than this is the "
                                          "short-term layer's tracking error: the first step returns to that course "
                                          "(0 = off; our choice)")
+    rule8_window_steps: int = param(11, min=0, max=1000,
+                                    doc="Rule 8 decided and checked on the plan's first this many steps, the rest "
+                                        "left to the q penalties and the next plans (0 = the whole plan)")
     # --- relative trajectory tracking (Paper G eqs. 12-15)
     reference: str = param("trajectory", choices=("trajectory", "path"),
                            doc="trajectory: t_b by line search (eqs. 12-13); path: theta map (eqs. 14-15)")

@@ -37,12 +37,13 @@ from companion.planning.mid_level.nlp import MOVING_PARAMS, STATIC_PARAMS, MidLe
 from companion.planning.mid_level.reference import path_reference, relative_reference, time_offset
 from companion.planning.mid_level.roles import ObstacleRole, roles_from_labels
 from companion.planning.mid_level.rule8 import (
-    HOLD_STEP_RAD,
     MANOEUVRE_STEP_RAD,
+    Rule8Decision,
+    anchored_bounds,
     commanded_anchor,
     course_before_manoeuvre,
-    restore_bound,
-    rule8_bounds,
+    decide,
+    rotated_path,
 )
 from companion.state import Track, VesselState
 
@@ -364,13 +365,26 @@ class MidLevelPlanner:
         iters, stats = [], []
         total = 0.0
         sol = None
+        movers = [(roles[tr.track_id].label, tr.north_m + tr.v_north_mps * (t0 - tr.time_s),
+                   tr.east_m + tr.v_east_mps * (t0 - tr.time_s), tr.v_north_mps, tr.v_east_mps)
+                  for tr in tracks if tr.track_id in roles]
+        decision = Rule8Decision(False)
         for i, k_xi in enumerate(steps):
             last = i == len(steps) - 1
             capped = not last and cfg.solver.max_iter_step < cfg.solver.max_iter
-            sol = nlp.solve(inp, k_xi, x, lam_x, lam_g, max_iter=cfg.solver.max_iter_step if capped else None)
+            if last:  # the Rule-8 decision, on the iterate the last step starts from (rule8.decide)
+                decision = self._decide_rule8(nlp, x, inp, movers)
+            sol = nlp.solve(inp, k_xi, x, lam_x, lam_g, max_iter=cfg.solver.max_iter_step if capped else None,
+                            dchi_bounds=decision.bounds if last else None)
             iters.append(sol.iterations)
             stats.append(sol.status)
             total += sol.solve_s
+            if last and not sol.success and decision.bounds is not None and total <= cfg.solver.timeout_s:
+                # the decided course changes may be infeasible (a change held that was needed to keep clear)
+                sol = nlp.solve(inp, k_xi, x, lam_x, lam_g)
+                iters.append(sol.iterations)
+                stats.append(sol.status)
+                total += sol.solve_s
             if np.all(np.isfinite(sol.x)):  # a diverged intermediate iterate does not replace the guess
                 x, lam_x, lam_g = sol.x, sol.lam_x, sol.lam_g
             if total > cfg.solver.timeout_s or sol.status == "Maximum_WallTime_Exceeded":
@@ -382,19 +396,15 @@ class MidLevelPlanner:
             return self.fallback(t0, "solver-failed", f"IPOPT: {sol.status}", nominal, roles=roles, t_b_s=t_b,
                                   iterations=tuple(iters), step_status=tuple(stats), solve_s=total)
         plan = self._make_plan(nlp, t0, sol.x, inp)
-        adjusted, rule8_ok = False, True
+        adjusted = decision.bounds is not None and len(iters) == len(steps)
+        rule8_ok = True
         if cfg.min_course_change_deg > 0:
-            # a start off the held course by a small tracking error: checked from the held course, and the
-            # first step returns to it (rule8.restore_bound); decided on the first solution, kept for the call
-            # a manoeuvre of the previous plan under way at t0: this plan's first one is its continuation,
-            # checked from the course before it (rule8.course_before_manoeuvre)
-            hold_first = self._before is None
-            if not hold_first:
-                anchor = self._before
-            else:
-                anchor = self._anchor if restore_bound(plan.course_rad, self._anchor,
-                                                       cfg.rule8_restore_deg) is not None else None
-            bounds = self._rule8_bounds(plan, anchor=anchor, hold_first=hold_first)
+            # the check of the decision: the solution may close on a vessel the iterate did not, or leave the
+            # decided bounds' manoeuvres short; then (rarely) the re-solves of the check
+            if not decision.applies:
+                decision = self._decide_rule8(nlp, sol.x, inp, movers)
+            anchor, hold_first = decision.anchor_rad, decision.hold_first
+            bounds = self._rule8_bounds(plan, anchor=anchor, hold_first=hold_first) if decision.applies else None
             round_up = False
             for _ in range(RULE8_SOLVES):
                 if bounds is None:
@@ -416,7 +426,9 @@ class MidLevelPlanner:
                     new = (np.maximum(bounds[0], new[0]), np.minimum(bounds[1], new[1]))
                     new = (np.minimum(new[0], new[1]), new[1])
                 bounds = new
-            rule8_ok = self._rule8_bounds(plan, anchor=None if round_up else anchor, hold_first=hold_first) is None
+            if decision.applies:
+                rule8_ok = self._rule8_bounds(plan, anchor=None if round_up else anchor,
+                                              hold_first=hold_first) is None
         if total > cfg.solver.timeout_s:
             return self.fallback(t0, "timeout", f"over the {cfg.solver.timeout_s:.3f} s budget ({total:.3f} s)",
                                   nominal, roles=roles, t_b_s=t_b, iterations=tuple(iters),
@@ -453,32 +465,36 @@ class MidLevelPlanner:
             self._before = course_before_manoeuvre(plan.course_rad, executed, self.config.step_s,
                                                    self.config.no_change_deg)
 
+    def _decide_rule8(self, nlp: MidLevelNlp, x: np.ndarray, inp: NlpInput, movers) -> Rule8Decision:
+        """Rule 8 for this run (rule8.decide) on the course profile and positions of the iterate ``x``;
+        ``movers``: (label, north, east at t0, v_north, v_east) of every labelled track, straight lines."""
+        cfg = self.config
+        course = np.asarray(nlp.evaluate(x, inp)["course"], dtype=float)
+        eta = nlp.split(x)["eta"]
+        t = cfg.step_s * np.arange(cfg.n_steps + 1)
+        ranges = [np.hypot(eta[0] - (n + vn * t), eta[1] - (e + ve * t)) for _, n, e, vn, ve in movers]
+
+        def h_all(north, east):  # every constrained ellipse at the nodes 1..N_p (<= 0 outside)
+            out = [terms.h_ellipse(north[1:], east[1:], o[0] + o[2] * t[1:], o[1] + o[3] * t[1:],
+                                   1 / cfg.moving_semi_major_m, 1 / cfg.moving_semi_minor_m, o[4], o[5],
+                                   cfg.ellipse_epsilon) for o in inp.moving if o[6] > 0.5]
+            out += [terms.h_ellipse(north[1:], east[1:], o[0], o[1], o[2], o[3], o[4], o[5], cfg.ellipse_epsilon)
+                    for o in inp.static if o[6] > 0.5]
+            return np.concatenate(out) if out else np.zeros(0)
+
+        h0 = np.maximum(h_all(eta[0], eta[1]), 0.0)
+
+        def clear(new_course):  # the iterate sailed with another course profile stays as clear as it was
+            return bool(np.all(h_all(*rotated_path(eta[0], eta[1], course, new_course)) <= h0 + 1e-6))
+
+        return decide(course, [m[0] for m in movers], self._anchor, self._before, cfg.step_s,
+                      cfg.min_course_change_deg, cfg.no_change_deg, cfg.rule8_restore_deg, cfg.rule8_margin_deg,
+                      ranges, clear, cfg.rule8_window_steps)
+
     def _rule8_bounds(self, plan: MidLevelPlan, round_up: bool = False, anchor: float | None = None,
                       hold_first: bool = True):
         """Bounds on the per-step course change that make every manoeuvre of ``plan`` none or readily
-        apparent (companion.planning.mid_level.rule8); None when every manoeuvre is fine. With ``anchor``
-        (the held course, the plan starting a small tracking error off it) the plan is checked as if it
-        started on the anchor and (``hold_first``) its first step is bounded to end there (rule8.restore_bound);
-        without ``hold_first`` the anchor is the course before a manoeuvre under way, which the first step
-        continues (checked from there, bounded only if that manoeuvre fails)."""
+        apparent, checked from ``anchor`` (rule8.anchored_bounds); None when every manoeuvre is fine."""
         cfg = self.config
-        course = np.array(plan.course_rad, dtype=float)
-        shift = 0.0
-        if anchor is not None:
-            shift = anchor - course[0]  # the first step's change that lands on the anchor
-            course[0] = anchor
-        bounds = rule8_bounds(course, cfg.step_s, cfg.min_course_change_deg, cfg.no_change_deg, round_up,
-                              margin_deg=cfg.rule8_margin_deg)
-        if anchor is None:
-            return bounds
-        if bounds is None and (not hold_first or abs(plan.course_rad[1] - anchor) <= 2 * HOLD_STEP_RAD):
-            return None
-        n = len(course) - 1
-        lb, ub = (np.full(n, -math.inf), np.full(n, math.inf)) if bounds is None else (bounds[0].copy(),
-                                                                                      bounds[1].copy())
-        lo, hi = lb[0] + shift, ub[0] + shift  # the check's bound on chi_1 - anchor, as a bound on chi_1 - chi_0
-        r_lo, r_hi = shift - HOLD_STEP_RAD, shift + HOLD_STEP_RAD
-        if hold_first and lo <= r_hi and hi >= r_lo:  # unless a turn must start at the first step: end on it
-            lo, hi = max(lo, r_lo), min(hi, r_hi)
-        lb[0], ub[0] = lo, hi
-        return lb, ub
+        return anchored_bounds(plan.course_rad, anchor, hold_first, cfg.step_s, cfg.min_course_change_deg,
+                               cfg.no_change_deg, round_up, cfg.rule8_margin_deg, window=cfg.rule8_window_steps)

@@ -373,6 +373,12 @@ class AutonomyCore:
     def trajectory(self) -> DesiredTrajectory | None:
         return self._trajectory
 
+    @property
+    def nominal(self) -> DesiredTrajectory | None:
+        """The nominal trajectory (the high-level plan or the mission legs): the mid level's input, which
+        ``trajectory`` is until the mid level's first plan replaces it."""
+        return self._nominal
+
     def _status(self, severity: int, text: str, now: float) -> None:
         self.sink.status(severity, text, now)
 

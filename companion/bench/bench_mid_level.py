@@ -1,4 +1,5 @@
-"""Mid-level NLP speed: one mid-level run (all homotopy steps and the Rule-8 re-solves) per call,
+"""Mid-level NLP speed: one mid-level run (all homotopy steps, Rule 8 decided before the last one, and
+the re-solves when the check of the decision fails) per call,
 with 1, 3, 5 and 10 moving obstacles and 2 static ellipses (budget: median < 150 ms, p99 < 600 ms;
 Paper I: 0.60 s mean, 2.1 s max), and which IPOPT/CasADi options (and fatrop, solver.name) pay off.
 
@@ -96,6 +97,7 @@ def run(quick: bool) -> BenchResult:
         result.rows.append(_row({"moving": n, "static": 2, "options": "solver fatrop"}, *out))
     variants = {  # name: (MidLevelConfig changes, SolverOptions changes)
         "all 5 homotopy steps every call (warm_homotopy off, as Paper I)": ({"warm_homotopy": False}, {}),
+        "Rule 8 decided on the whole plan (rule8_window_steps 0)": ({"rule8_window_steps": 0}, {}),
         "steps before the last capped at 40 iterations": ({}, {"max_iter_step": 40}),
         "warm_start (multipliers, mu_init 1e-4)": ({}, {"warm_start": True, "mu_init": 1e-4}),
         "linear solver spral": ({}, {"linear_solver": "spral"}),
@@ -107,8 +109,9 @@ def run(quick: bool) -> BenchResult:
         result.rows.append(_row({"moving": 5, "static": 2, "options": name}, *out))
     result.notes.append(
         f"{calls} consecutive 60 s mid-level runs per default row ({max(4, calls // 2)} per option row), "
-        "wall time of MidLevelLayer.step (interpreter + planner: all homotopy steps K_xi = 0.1, 1, 10, 100, inf "
-        "and up to two Rule-8 re-solves). Slot buckets (2, 5, 10): 1 obstacle uses the 2-slot NLP. "
+        "wall time of MidLevelLayer.step (interpreter + planner: all homotopy steps K_xi = 0.1, 1, 10, 100, inf, "
+        "the last one with the Rule-8 decision's course-step bounds, and the re-solves when the check of the "
+        "decision fails; 'Rule-8 re-solves' counts them). Slot buckets (2, 5, 10): 1 obstacle uses the 2-slot NLP. "
         "'solver fatrop' rows: the same sequence (seed) with solver.name fatrop, the same NLP in per-stage "
         "order (stagewise.py); its plans can part from IPOPT's after a different local optimum, so later "
         "calls of a row need not see the same inputs. "

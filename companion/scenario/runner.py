@@ -260,9 +260,11 @@ def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None =
                     core.ingest_ais_vessel(tx.ais_vessel, t)
         # -- the core's tasks due now (tracker output, COLREGs, the short-term layer inline)
         sch.step()
-        if k == 0 and core.trajectory is not None and not (core.follows_active_leg and len(mission.waypoints) > 2):
+        nominal = core.nominal if core.nominal is not None else core.trajectory
+        if k == 0 and nominal is not None and not (core.follows_active_leg and len(mission.waypoints) > 2):
             # (following leg by leg, the core's trajectory is the first leg only: the scenario's path is scored)
-            log.trajectory = core.trajectory  # with the high level: its plan, made at the first release
+            # the nominal, not the trajectory: with the mid level that is already its first plan (6 min long)
+            log.trajectory = nominal  # with the high level: its plan, made at the first release
         if k == n_steps:
             ref = core.last_reference
             if ref is not None:

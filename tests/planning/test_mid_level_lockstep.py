@@ -29,3 +29,5 @@ def test_head_on_and_give_way_early_substantial_and_by_the_rules():
     assert all(r.result.ok or (r.result.status == "infeasible-start" and r.result.fallback == "previous plan")
                for r in log.mid)
     assert sum(r.result.ok for r in log.mid) >= 6
+    # the run's nominal trajectory (figures, path deviation) is the mission's route, not the first mid-level plan
+    assert (log.trajectory.north_m[-1], log.trajectory.east_m[-1]) == (8000.0, 0.0)

@@ -8,8 +8,8 @@ import pytest
 from companion.colregs.geometry import Situation
 from companion.planning.mid_level.rule8 import (
     HOLD_STEP_RAD,
-    applies,
     apparent_changes_deg,
+    applies,
     commanded_anchor,
     course_before_manoeuvre,
     decide,

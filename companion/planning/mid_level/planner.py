@@ -12,10 +12,13 @@ started from the previous solution shifted in time (or from the reference, Paper
 homotopy K_xi = [0.1, 1, 10, 100, inf], each step warm started from the last (Sec. 4.5), the steps
 before the last capped at ``solver.max_iter_step`` iterations; only the last step when no moving
 obstacle is constrained (the slack then changes nothing) or, with ``warm_homotopy``, when the
-shifted previous plan is clear of every moving ellipse and no obstacle's label changed; then
-the Rule-8 check: a planned course change is none or at least ``min_course_change_deg``, and a
-change in between is pushed to that size (or to none, if nearer) by one more solve with bounds
-on the per-step course change.
+shifted previous plan is clear of every moving ellipse and no obstacle's label changed. Rule 8
+(a planned course change is none or at least ``min_course_change_deg``) is decided before the
+last homotopy step, on the iterate it starts from (the shifted previous plan, or the K_xi = 100
+solution; ``rule8.decide``), and enters that step as bounds on the per-step course change, so a
+call is one homotopy sequence; only when Rule 8 applies (a vessel to keep clear of, closing) and
+the solution fails the check of the decision does a re-solve follow (the older check-and-re-solve,
+rarely needed now).
 """
 
 from __future__ import annotations

@@ -44,9 +44,25 @@ def _fresh(planner):
 
 
 def _rule8(plan) -> bool:
-    """Every planned course change is none (below no_change_deg) or at least min_course_change_deg."""
-    return all(abs(c) < CFG.no_change_deg or abs(c) >= CFG.min_course_change_deg - 1e-6
-               for c in plan.course_changes_deg())
+    """Every planned course change that starts in the part of the plan Rule 8 is decided on (the first
+    rule8_window_steps: the six steps sailed before the next plan and the BC-MPC's lookahead; the rest is
+    re-planned) is none (below no_change_deg) or at least min_course_change_deg. A change is a maximal run
+    of same-sign steps above 0.2 deg, its size the net change (the per-plan oracle of issue 12)."""
+    d = np.degrees(np.diff(plan.course_rad))
+    w = CFG.rule8_window_steps or len(d)
+    k = 0
+    while k < min(w, len(d)):
+        if abs(d[k]) <= 0.2:
+            k += 1
+            continue
+        j = k
+        while j + 1 < len(d) and abs(d[j + 1]) > 0.2 and np.sign(d[j + 1]) == np.sign(d[k]):
+            j += 1
+        net = d[k:j + 1].sum()
+        if CFG.no_change_deg <= abs(net) < CFG.min_course_change_deg - 1e-6:
+            return False
+        k = j + 1
+    return True
 
 
 def _obstacle_frame(plan, tr: Track):

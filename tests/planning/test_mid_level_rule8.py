@@ -155,7 +155,7 @@ def test_the_decision_before_the_last_step():
     assert np.all(lb >= -HOLD_STEP_RAD) and np.all(ub <= HOLD_STEP_RAD)
     # a 10 deg change that is needed to keep clear (holding it would run into an ellipse) is rounded up instead
     _lb, ub = decide(ret, [Situation.GW], None, None, H, 30.0, 3.0, 5.0, 2.0, closing, clear=lambda c: False).bounds
-    assert np.count_nonzero(ub <= -math.radians(16.0) + 1e-12) == 2 and np.all(ub[:10] <= 0.0)
+    assert np.count_nonzero(ub <= -math.radians(16.0) + 1e-12) == 2 and np.all(ub[:10] <= HOLD_STEP_RAD)
     # the continuation of a manoeuvre under way (m01: 17 of a 32 deg turn sailed): checked from the course before
     d = _decide(np.radians([22.0] * 37), [Situation.HO], before=math.radians(5.0), ranges=closing)
     assert d.anchor_rad == math.radians(5.0) and not d.hold_first and d.bounds is not None

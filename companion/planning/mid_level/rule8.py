@@ -217,15 +217,16 @@ def pinned_bounds(course_rad: np.ndarray, step_s: float, min_deg: float, none_de
                   apparent_rate_dps: float = APPARENT_RATE_DPS, clear=None, window: int = 0):
     """Per-step course-change bounds (lb, ub) that keep the decided course changes of ``course_rad`` and no
     others: every step outside a manoeuvre held (within ``HOLD_STEP_RAD``); a manoeuvre that passes as none
-    held; one that is (or, from half ``min_deg`` up, is rounded up to) a readily apparent turn keeps its
-    direction, with its largest step and the larger neighbour at least half ``min_deg + margin_deg`` each
-    (the turn's size is then at least the minimum wherever the solve puts it within the manoeuvre), its
-    other steps free in that direction; a smaller failing one held, if ``clear`` (a course profile ->
+    held; one that is a readily apparent turn keeps its direction, with its largest step and the larger
+    neighbour at least half ``min_deg + margin_deg`` each and its other steps free in that direction; one
+    rounded up to that (from half ``min_deg`` up) gets the same two steps and its other steps held (left free
+    in its direction, the solve made a second, smaller turn of them); a smaller failing one held, if ``clear`` (a course profile ->
     whether it keeps clear of every obstacle) says the profile without it is clear, else rounded up (the
     change was needed to keep clear: holding it made the solve infeasible, 100-250 iterations lost). So the
     solve cannot move a small change to the neighbouring steps (which checking the solution afterwards and
     bounding only the failing manoeuvre invited: 3 re-solves chasing it along the horizon). With ``window``
-    > 0 only the first ``window`` steps are decided (and the manoeuvres starting there); the rest is free."""
+    > 0 only the first ``window`` steps are decided (and the manoeuvres starting there); the rest is free
+    (pinning turns far ahead that the last solve wants elsewhere made it fail)."""
     course = np.asarray(course_rad, dtype=float)
     dchi = np.diff(course)
     n = len(dchi)
@@ -235,17 +236,16 @@ def pinned_bounds(course_rad: np.ndarray, step_s: float, min_deg: float, none_de
     lo = math.radians(min_deg + margin_deg)
     for m in manoeuvre_runs(dchi, step_s, apparent_rate_dps):
         a, b = m.first, m.last
-        if 0 < window <= a:
-            continue
-        if abs(math.degrees(m.net_rad)) < none_deg:
-            continue  # none
+        if abs(math.degrees(m.net_rad)) < none_deg or 0 < window <= a:
+            continue  # none (held), or beyond the window (free)
         if not passes(m, min_deg, none_deg) and abs(math.degrees(m.net_rad)) < 0.5 * min_deg:
             held = course.copy()
             held[a + 1:] -= np.cumsum(dchi[a:b + 1])[np.minimum(np.arange(n - a), b - a)]
             if clear is None or clear(held):
                 continue  # held to none
         pos = m.net_rad > 0
-        lb[a:b + 1], ub[a:b + 1] = (0.0, math.inf) if pos else (-math.inf, 0.0)
+        if passes(m, min_deg, none_deg):  # a turn as it is: its steps free in its direction
+            lb[a:b + 1], ub[a:b + 1] = (0.0, math.inf) if pos else (-math.inf, 0.0)
         k = a + int(np.argmax(np.abs(dchi[a:b + 1])))
         k2 = k + 1 if k + 1 < n and (k == 0 or abs(dchi[k + 1]) >= abs(dchi[k - 1])) else k - 1
         for j in (k, k2):
@@ -279,6 +279,10 @@ def anchored_bounds(course_rad: np.ndarray, anchor_rad: float | None, hold_first
     bounds = of(course)
     if bounds is None and (not hold_first or abs(c1 - anchor_rad) <= 2 * HOLD_STEP_RAD):
         return None
+    if bounds is None:  # every manoeuvre passes from the anchor: a readily apparent turn at the first step is fine
+        runs = manoeuvre_runs(np.diff(course), step_s)
+        if runs and runs[0].first == 0 and abs(math.degrees(runs[0].net_rad)) >= none_deg:
+            return None
     n = len(course) - 1
     lb, ub = (np.full(n, -math.inf), np.full(n, math.inf)) if bounds is None else (bounds[0].copy(),
                                                                                   bounds[1].copy())

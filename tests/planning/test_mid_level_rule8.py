@@ -16,6 +16,7 @@ from companion.planning.mid_level.rule8 import (
     manoeuvre_runs,
     passes,
     restore_bound,
+    rotated_path,
     rule8_bounds,
 )
 
@@ -161,3 +162,13 @@ def test_the_decision_before_the_last_step():
     assert d.anchor_rad == math.radians(5.0) and not d.hold_first and d.bounds is not None
     lb, _ub = d.bounds
     assert math.degrees(math.radians(17.0) + lb[0] + lb[1]) >= 32.0 - 1e-6  # pushed on to 30 + 2 deg, not held
+
+
+def test_the_roll_out_for_the_hold_decision_turns_the_path_with_the_course():
+    # 100 m north per step; the same path with the course 90 deg to starboard from the second step on
+    n, e = np.arange(5) * 100.0, np.zeros(5)
+    c = np.zeros(5)
+    c2 = np.radians([0, 90, 90, 90, 90])
+    rn, re = rotated_path(n, e, c, c2)
+    np.testing.assert_allclose(rn, [0, 70.7107, 70.7107, 70.7107, 70.7107], atol=1e-3)  # the mean course
+    np.testing.assert_allclose(re, [0, 70.7107, 170.7107, 270.7107, 370.7107], atol=1e-3)  # of each step

@@ -44,9 +44,25 @@ def _fresh(planner):
 
 
 def _rule8(plan) -> bool:
-    """Every planned course change is none (below no_change_deg) or at least min_course_change_deg."""
-    return all(abs(c) < CFG.no_change_deg or abs(c) >= CFG.min_course_change_deg - 1e-6
-               for c in plan.course_changes_deg())
+    """Every planned course change that starts in the part of the plan Rule 8 is decided on (the first
+    rule8_window_steps: the six steps sailed before the next plan and the BC-MPC's lookahead; the rest is
+    re-planned) is none (below no_change_deg) or at least min_course_change_deg. A change is a maximal run
+    of same-sign steps above 0.2 deg, its size the net change (the per-plan oracle of issue 12)."""
+    d = np.degrees(np.diff(plan.course_rad))
+    w = CFG.rule8_window_steps or len(d)
+    k = 0
+    while k < min(w, len(d)):
+        if abs(d[k]) <= 0.2:
+            k += 1
+            continue
+        j = k
+        while j + 1 < len(d) and abs(d[j + 1]) > 0.2 and np.sign(d[j + 1]) == np.sign(d[k]):
+            j += 1
+        net = d[k:j + 1].sum()
+        if CFG.no_change_deg <= abs(net) < CFG.min_course_change_deg - 1e-6:
+            return False
+        k = j + 1
+    return True
 
 
 def _obstacle_frame(plan, tr: Track):
@@ -129,7 +145,9 @@ def test_free_water_follows_the_nominal_and_huber_lift_is_exact(planner):
     assert res.ok, res.reason
     p = res.plan
     assert abs(p.east_m[-1]) < 1.0  # back on the track
-    assert _rule8(p)
+    assert p.east_m.min() > -1.0  # without overshooting it
+    # nobody to keep clear of: the return is no collision-avoidance manoeuvre, Rule 8 leaves it alone
+    assert not res.rule8_adjusted and len(res.iterations) == 1
     assert res.homotopy_steps == 1  # no moving obstacle: the slack changes nothing, one step is the homotopy
     # the lifted Huber (eqs. 20-21) equals K_p sum H(rho) of eq. 19 at the solution
     rho = np.column_stack([p.north_m[1:], p.east_m[1:]]) - p.reference_ne

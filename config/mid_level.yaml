@@ -28,6 +28,7 @@ mid_level:
   k_em: 3.0               # K_EM (Table 2)
   k_xi: [0.1, 1.0, 10.0, 100.0]   # homotopy (Table 2) ...
   k_xi_final_infinite: true       # ... then K_xi = inf (no slack)
+  homotopy_exit_xi: 1.0e-6        # a step that needed no slack goes straight to the last step (exact; 0 = off)
   warm_homotopy: true             # only the last step when the shifted previous plan is clear and no role changed
   moving_semi_major_m: 600.0   # x_a (Table 2)
   moving_semi_minor_m: 225.0   # y_a (Table 2)

@@ -117,7 +117,8 @@ def run(quick: bool) -> BenchResult:
         "calls of a row need not see the same inputs. "
         "Option rows change one option against the default (warm homotopy, no iteration cap before the last "
         "step, mumps, expand on, no warm-start multipliers, mu_init 1e-2, tol 1e-6, no NLP scaling). "
-        "Homotopy steps: 5, or 1 when no moving obstacle is constrained or the shifted previous plan is clear "
+        "Homotopy steps: 5 (fewer when a step needed no slack: homotopy_exit_xi), or 1 when no moving obstacle "
+        "is constrained or the shifted previous plan is clear "
         "and no label changed. CPU ms is the process CPU time of the call: on a shared, loaded "
         "machine it is the better figure of the work done (IPOPT runs single-threaded here).")
     return result

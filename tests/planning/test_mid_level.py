@@ -167,6 +167,19 @@ def test_head_on_passes_port_to_port(planner):
     assert _rule8(res.plan)
 
 
+def test_a_homotopy_step_without_slack_goes_straight_to_the_last_with_the_same_plan(envelope):
+    """xi = 0 at K_xi stays optimal for every larger K_xi (eq. 29 is linear in xi >= 0): skipping to the last
+    step gives the plan of all five steps. In this head-on the first step (K_xi = 0.1) already needs no slack."""
+    tr = Track(1, 0.0, 3500.0, 0.0, -5.0, 0.0)
+    every = MidLevelPlanner(dataclasses.replace(CFG, homotopy_exit_xi=0.0), envelope).plan(
+        OWN, [tr], {1: Situation.HO}, NOMINAL)
+    early = MidLevelPlanner(CFG, envelope).plan(OWN, [tr], {1: Situation.HO}, NOMINAL)
+    assert every.ok and early.ok
+    assert every.homotopy_steps == 5 and early.homotopy_steps < 5
+    assert sum(early.iterations) < sum(every.iterations)
+    assert np.max(np.hypot(early.plan.north_m - every.plan.north_m, early.plan.east_m - every.plan.east_m)) < 0.01
+
+
 def test_give_way_crossing_passes_astern(planner):
     tr = Track(1, 0.0, 2000.0, 2000.0, 0.0, -8.0)  # crossing from starboard, heading west
     res = _fresh(planner).plan(OWN, [tr], {1: Situation.GW}, NOMINAL)
@@ -228,10 +241,10 @@ def test_second_call_is_warm_started_and_continues(planner):
     assert y[int(np.argmin(np.hypot(x, y)))] < -200.0
     assert np.all(h_o(x, y, EllipticObstacle(0, 0, 600, 225)) <= 1e-6)
     # warm homotopy: the shifted plan was clear and the label the same, so only the last step ran;
-    # a changed label runs the whole homotopy again
-    assert (first.homotopy_steps, second.homotopy_steps) == (5, 1)
+    # a changed label runs the homotopy again (from K_xi = 0.1; it ends early once a step needs no slack)
+    assert first.homotopy_steps >= 2 and second.homotopy_steps == 1
     third = pl.plan(dataclasses.replace(own2, time_s=61.0), [tr], {1: Situation.SF}, NOMINAL)
-    assert third.ok and third.homotopy_steps == 5
+    assert third.ok and third.homotopy_steps >= 2 and third.iterations[0] > 0
 
 
 def test_iteration_cap_returns_the_iterate(envelope):

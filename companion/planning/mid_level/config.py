@@ -81,6 +81,10 @@ class MidLevelConfig:
     k_xi: tuple[float, ...] = param((0.1, 1.0, 10.0, 100.0),
                                     doc="finite homotopy slack costs K_xi (Table 2)")
     k_xi_final_infinite: bool = param(True, doc="last homotopy step with K_xi = inf, i.e. no slack (Table 2)")
+    homotopy_exit_xi: float = param(1e-6, min=0.0,
+                                    doc="a homotopy step whose slacks are all at most this goes straight to the last "
+                                    "step: with xi = 0 optimal for K_xi, it stays optimal for every larger K_xi "
+                                    "(eq. 29 is linear in xi >= 0), so the steps between change nothing; 0: off")
     warm_homotopy: bool = param(True, doc="only the last homotopy step when the previous plan, shifted, is clear of "
                                 "every moving ellipse and no obstacle's role changed (our choice: Paper I runs all "
                                 "steps every time; the slack is there for a changed situation, Sec. 4.5)")

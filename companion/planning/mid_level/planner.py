@@ -98,7 +98,7 @@ class MidLevelResult:
     roles: Mapping[int, ObstacleRole] = field(default_factory=dict)
     rule8_adjusted: bool = False
     rule8_ok: bool = True
-    homotopy_steps: int = 0  # homotopy steps solved (5, or 1 when skipped; see MidLevelPlanner.homotopy)
+    homotopy_steps: int = 0  # homotopy steps solved (5; fewer when a step needed no slack; 1 when skipped: homotopy)
 
     @property
     def ok(self) -> bool:
@@ -372,8 +372,10 @@ class MidLevelPlanner:
                    tr.east_m + tr.v_east_mps * (t0 - tr.time_s), tr.v_north_mps, tr.v_east_mps)
                   for tr in tracks if tr.track_id in roles]
         decision = Rule8Decision(False)
-        for i, k_xi in enumerate(steps):
-            last = i == len(steps) - 1
+        solved, unbounded = 0, False  # homotopy steps solved; the last one solved again without the Rule-8 bounds
+        i = 0
+        while i < len(steps):
+            k_xi, last = steps[i], i == len(steps) - 1
             capped = not last and cfg.solver.max_iter_step < cfg.solver.max_iter
             if last:  # the Rule-8 decision, on the iterate the last step starts from (rule8.decide)
                 decision = self._decide_rule8(nlp, x, inp, movers)
@@ -382,24 +384,29 @@ class MidLevelPlanner:
             iters.append(sol.iterations)
             stats.append(sol.status)
             total += sol.solve_s
+            solved += 1
             if last and not sol.success and decision.bounds is not None and total <= cfg.solver.timeout_s:
                 # the decided course changes may be infeasible (a change held that was needed to keep clear)
                 sol = nlp.solve(inp, k_xi, x, lam_x, lam_g)
                 iters.append(sol.iterations)
                 stats.append(sol.status)
                 total += sol.solve_s
+                unbounded = True
             if np.all(np.isfinite(sol.x)):  # a diverged intermediate iterate does not replace the guess
                 x, lam_x, lam_g = sol.x, sol.lam_x, sol.lam_g
             if total > cfg.solver.timeout_s or sol.status == "Maximum_WallTime_Exceeded":
                 return self.fallback(t0, "timeout", f"over the {cfg.solver.timeout_s:.3f} s budget after "
                                       f"{len(iters)} homotopy steps ({total:.3f} s)", nominal, roles=roles,
                                       t_b_s=t_b, iterations=tuple(iters), step_status=tuple(stats), solve_s=total)
+            # a step that needed no slack: xi = 0 stays optimal for every larger K_xi (eq. 29 linear in xi >= 0),
+            # so the steps up to the last (K_xi = inf, and the Rule-8 bounds) would solve the same problem again
+            i = len(steps) - 1 if not last and sol.success and self._slack_free(nlp, sol.x) else i + 1
         assert sol is not None
         if not sol.success:
             return self.fallback(t0, "solver-failed", f"IPOPT: {sol.status}", nominal, roles=roles, t_b_s=t_b,
                                   iterations=tuple(iters), step_status=tuple(stats), solve_s=total)
         plan = self._make_plan(nlp, t0, sol.x, inp)
-        adjusted = decision.bounds is not None and len(iters) == len(steps)
+        adjusted = decision.bounds is not None and not unbounded
         rule8_ok = True
         if cfg.min_course_change_deg > 0:
             # the check of the decision: the solution may close on a vessel the iterate did not, or leave the
@@ -439,9 +446,15 @@ class MidLevelPlanner:
         self._last_plan = plan
         self._last_labels = labels_used
         res = MidLevelResult(t0, OK, "", plan.trajectory(), plan, None, t_b, tuple(iters), tuple(stats), total,
-                             roles, adjusted, rule8_ok, len(steps))
+                             roles, adjusted, rule8_ok, solved)
         self.previous = res
         return res
+
+    def _slack_free(self, nlp: MidLevelNlp, x: np.ndarray) -> bool:
+        """Every homotopy slack xi of ``x`` at most ``homotopy_exit_xi`` (never with the option at 0)."""
+        tol = self.config.homotopy_exit_xi
+        xi = nlp.split(x)["xi"]
+        return tol > 0.0 and (xi.size == 0 or float(np.max(xi)) <= tol)
 
     def _make_plan(self, nlp: MidLevelNlp, t0: float, x: np.ndarray, inp: NlpInput) -> MidLevelPlan:
         cfg = self.config

@@ -44,6 +44,11 @@ scoring:
   # ahead_ok_m ahead of her on, full (and serious) at ahead_serious_m and closer.
   ahead_ok_m: 1500.0
   ahead_serious_m: 500.0
+  # Overtaking (Rule 13(d)): the duty to keep out of the way lasts "until she is finally past and clear";
+  # crossing the overtaken vessel's course line ahead of her costs nothing from this distance on (the
+  # interpreter holds the OT label to the same range: config/colregs.yaml ot_clear_range_m, the mid
+  # level's 600 m ellipse), falling to the full, serious penalty at ahead_serious_m.
+  overtaking_clear_m: 600.0
   # Stand-on (Rule 17(a)(i)): course/speed kept within the deadband cost nothing, a change of the full
   # amount costs everything. The duty to stand on ends (Rule 17(a)(ii), (b)) when the time to the CPA
   # falls below stand_on_free_t_s or the range below stand_on_free_r_m (2 x Paper I's d_crit 225 m).

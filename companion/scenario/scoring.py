@@ -35,7 +35,9 @@ Terms (per target; t_0 the first sample, t_c the time of the actual CPA, the min
 - P_port (Rule 14; and Rule 17(c) for a crossing give-way vessel on our port side):
   clip((port_max - port_deadband)/(port_full - port_deadband)), port_max the largest port change.
 - P_ahead (Rules 15 and 13): own ship crossing the other's course line ahead of her at distance x:
-  clip((ahead_ok - x)/(ahead_ok - ahead_serious)); 0 if it never crosses ahead.
+  clip((ahead_ok - x)/(ahead_ok - ahead_serious)); 0 if it never crosses ahead. Overtaking, ahead_ok is
+  overtaking_clear (Rule 13(d): the duty lasts until past and clear; a return to a shared route 1 km ahead
+  of her is no fault).
 - P_course, P_speed (Rule 17(a)(i)): the largest course / relative speed change before the stand-on
   duty ends (time to CPA < stand_on_free_t_s or range < stand_on_free_r_m), through the deadband/full
   ramp. In a run with several vessels the duty also ends when own ship must keep out of the way of
@@ -92,6 +94,9 @@ class ScoringConfig:
     port_full_deg: float = param(15.0, min=0.1, max=180.0, doc="port change costing everything (serious)")
     ahead_ok_m: float = param(1500.0, min=0.0, doc="crossing ahead this far: no penalty")
     ahead_serious_m: float = param(500.0, min=0.0, doc="crossing ahead this close: full penalty, serious")
+    overtaking_clear_m: float = param(600.0, min=0.0, doc="Rule 13(d) past and clear: an overtaking vessel crossing "
+                                      "the overtaken one's course line this far ahead of her is not penalised "
+                                      "(config/colregs.yaml ot_clear_range_m, the mid level's 600 m ellipse)")
     stand_on_course_deadband_deg: float = param(5.0, min=0.0, max=90.0)
     stand_on_course_full_deg: float = param(20.0, min=0.1, max=180.0)
     stand_on_speed_deadband_frac: float = param(0.1, min=0.0, max=1.0)
@@ -109,7 +114,7 @@ class ScoringConfig:
     def __post_init__(self) -> None:
         pairs = [("r_collision_m", "r_near_miss_m"), ("r_near_miss_m", "r_safe_m"), ("t_late_s", "t_early_s"),
                  ("r_late_m", "r_early_m"), ("port_deadband_deg", "port_full_deg"),
-                 ("ahead_serious_m", "ahead_ok_m"),
+                 ("ahead_serious_m", "ahead_ok_m"), ("ahead_serious_m", "overtaking_clear_m"),
                  ("stand_on_course_deadband_deg", "stand_on_course_full_deg"),
                  ("stand_on_speed_deadband_frac", "stand_on_speed_full_frac")]
         for lo, hi in pairs:
@@ -453,8 +458,9 @@ def _rules(enc: Encounter, m: Measures, safety: float, u0: float, cfg: ScoringCo
             "apparent": (_apparent(m, cfg, m.max_starboard_deg), cfg.w_apparent),
             "port_turn": (p_port, cfg.w_port)}, serious))
     elif enc in (Encounter.GIVE_WAY, Encounter.OVERTAKING):
-        p_ahead = 0.0 if m.crossed_ahead_m is None else _ramp(m.crossed_ahead_m, cfg.ahead_ok_m,
-                                                             cfg.ahead_serious_m)
+        # Rule 15 avoids crossing ahead of the stand-on vessel at all; Rule 13(d) binds until past and clear
+        ok_m = cfg.ahead_ok_m if enc is Encounter.GIVE_WAY else cfg.overtaking_clear_m
+        p_ahead = 0.0 if m.crossed_ahead_m is None else _ramp(m.crossed_ahead_m, ok_m, cfg.ahead_serious_m)
         serious = list(collision)
         if p_ahead >= 1.0:
             who = "stand-on" if enc is Encounter.GIVE_WAY else "overtaken"

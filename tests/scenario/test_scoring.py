@@ -231,6 +231,20 @@ def test_overtaking_vessel_keeping_clear_either_side_scores_high(side_deg):
     assert s.by_rule("13").score >= 0.9 and s.by_rule("8").score >= 0.9 and not s.serious
 
 
+@pytest.mark.parametrize(("back_at_s", "port_deg"), [(200.0, -55.0), (250.0, -70.0)])
+def test_overtaking_vessel_returning_ahead_of_her_is_penalised_only_before_past_and_clear(back_at_s, port_deg):
+    """Past her to starboard, then back across her course line: 677 m ahead of her is past and clear
+    (Rule 13(d), overtaking_clear_m), 188 m ahead is cutting in (serious)."""
+    s = score_encounter(T, sample(own(Turn(10.0, 35.0), Turn(back_at_s, port_deg))), sample(SLOW_AHEAD), CFG)
+    x = s.measures.crossed_ahead_m
+    assert x is not None
+    r13 = s.by_rule("13")
+    if x >= CFG.overtaking_clear_m:
+        assert r13.penalties["ahead"] == 0.0 and not s.serious
+    else:
+        assert x <= CFG.ahead_serious_m and r13.penalties["ahead"] == 1.0 and s.serious
+
+
 def test_overtaking_vessel_that_holds_on_into_her_scores_zero():
     s = score_encounter(T, sample(STRAIGHT), sample(SLOW_AHEAD), CFG)
     assert s.measures.r_cpa_m < CFG.r_collision_m

@@ -136,7 +136,14 @@ def colregs_score(log: RunLog):
 
     sc = log.scenario
     return score_run(log.times_s, log.own, log.traffic, load_scoring_config(), names=[v.name for v in sc.traffic],
-                     encounters=[FROM_SCENARIO.get(s) for s in sc.situations])
+                     encounters=[FROM_SCENARIO.get(s) for s in sc.situations], route_ne=route_points(log))
+
+
+def route_points(log: RunLog) -> np.ndarray:
+    """(P, 2) north/east of own ship's route: the run's nominal trajectory (the high-level plan or the
+    mission legs), against which the score measures course changes."""
+    return np.column_stack([np.asarray(log.trajectory.north_m, dtype=float),
+                            np.asarray(log.trajectory.east_m, dtype=float)])
 
 
 def run_tracks(log: RunLog, every_s: float = 1.0) -> dict:
@@ -150,7 +157,9 @@ def run_tracks(log: RunLog, every_s: float = 1.0) -> dict:
                  round(float(np.degrees(a[j, 2])), 2), round(float(a[j, 3]), 3)] for j in k]
 
     labels = np.asarray(log.vessel_labels, dtype=object).reshape(len(log.label_times_s), len(log.scenario.traffic))
+    route = route_points(log)
     return {"columns": ["t_s", "north_m", "east_m", "course_deg", "speed_mps"], "own": rows(log.own),
+            "route_ne": [[round(float(n), 2), round(float(e), 2)] for n, e in route],
             "traffic": {spec.name: {"samples": rows(log.traffic[i]),
                                     "labels": {"t_s": [round(t, 2) for t in log.label_times_s],
                                                "label": [str(x) for x in labels[:, i]]}}

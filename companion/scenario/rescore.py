@@ -42,11 +42,15 @@ def tracks_from_metrics(m: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, li
 
 
 def rescore(m: dict, cfg: ScoringConfig) -> RunScore:
-    """The run's protocol score under ``cfg``, each target with the encounter it was scored as before."""
+    """The run's protocol score under ``cfg``, each target with the encounter it was scored as before, course
+    changes measured from own ship's route where the file has it (``tracks.route_ne``; older files: from the
+    course at the start)."""
     t, own, traffic, names = tracks_from_metrics(m)
     before = {e["name"]: e["encounter"] for e in (m.get("colregs_score") or {}).get("encounters", [])}
     encounters = [Encounter(before[n]) if n in before else None for n in names]
-    return score_run(t, own, traffic, cfg, names=names, encounters=encounters)
+    route = m["tracks"].get("route_ne")
+    return score_run(t, own, traffic, cfg, names=names, encounters=encounters,
+                     route_ne=np.asarray(route, dtype=float) if route else None)
 
 
 def rescore_file(path: Path, cfg: ScoringConfig, write: bool = False) -> tuple[dict, dict]:

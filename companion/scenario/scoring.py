@@ -23,7 +23,9 @@ Terms (per target; t_0 the first sample, t_c the time of the actual CPA, the min
 
 - S_safety(r_CPA): 1 for r >= r_safe, linear to 1 - gamma_nm at r_near_miss, linear to 0 at r_collision.
 - Nominal course/speed chi_0, U_0: the mean over ``nominal_window_s`` from t_0, up to the first sample off
-  the first one by an onset (an action begun at t_0 is not averaged in). The action onset t_a is
+  the first one by an onset (an action begun at t_0 is not averaged in). Given own ship's route
+  (``route_ne``), the nominal course at each sample is instead that of the route's nearest segment
+  (:func:`route_course`): a route that bends is no manoeuvre. The action onset t_a is
   the first sample in [t_0, t_c] with |chi - chi_0| >= onset_course or |U - U_0| >= onset_speed * U_0.
 - Action required: the CPA predicted at t_0 (Paper I eqs. 9-10, straight lines) is closer than
   ``action_required_d_cpa_m`` and ahead in time. Otherwise P_delay = P_apparent = 0.
@@ -293,6 +295,30 @@ def _crossed_ahead(own: np.ndarray, tgt: np.ndarray) -> float | None:
     return float(ahead.min()) if ahead.size else None
 
 
+def route_course(route_ne: np.ndarray, own_ne: np.ndarray) -> np.ndarray:
+    """(T,) the course (rad) of the route's segment nearest own ship at each sample: the course its route asks
+    for there, against which a course change is measured on a route that bends (the high-level plan round an
+    island, a mission's legs). ``route_ne`` (P, 2) the route's points, north/east; ``own_ne`` (T, 2).
+    Raises ValueError for a route without a segment of non-zero length."""
+    pts = np.asarray(route_ne, dtype=float)
+    own_ne = np.asarray(own_ne, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"route: expected (P, 2) points, got {pts.shape}")
+    d = np.diff(pts, axis=0)
+    keep = np.hypot(d[:, 0], d[:, 1]) > 1e-6
+    if not keep.any():
+        raise ValueError("route: no segment of non-zero length")
+    a, d = pts[:-1][keep], d[keep]
+    heading = np.arctan2(d[:, 1], d[:, 0])
+    out = np.empty(len(own_ne))
+    for k0 in range(0, len(own_ne), 2048):  # (chunk, S) distances: bounded memory on long runs
+        p = own_ne[k0:k0 + 2048, None, :]
+        u = np.clip(np.sum((p - a) * d, axis=2) / np.sum(d * d, axis=1), 0.0, 1.0)
+        gap = p - (a + u[..., None] * d)
+        out[k0:k0 + 2048] = heading[np.argmin(np.sum(gap * gap, axis=2), axis=1)]
+    return out
+
+
 def _relative(own: np.ndarray, target: np.ndarray):
     """Relative position and velocity of ``target`` seen from ``own`` (rows north, east, course, speed)."""
     dp_n, dp_e = target[:, 0] - own[:, 0], target[:, 1] - own[:, 1]
@@ -336,12 +362,14 @@ def released_times(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, encoun
 
 def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: ScoringConfig, *,
                     encounter: Encounter | None = None, colregs: ColregsConfig | None = None,
-                    index: int = 0, name: str = "", released_s: float | None = None) -> EncounterScore:
+                    index: int = 0, name: str = "", released_s: float | None = None,
+                    route_course_rad: np.ndarray | None = None) -> EncounterScore:
     """Score own ship (T, 4) against one target (T, 4) sampled at ``t_s`` (T,).
 
     ``encounter`` overrides the classification at the first sample (e.g. a scenario's declared situation).
     ``released_s``: a stand-on duty ends at this time at the latest (a duty towards another vessel,
-    :func:`released_times`).
+    :func:`released_times`). ``route_course_rad`` (T,): the course own ship's route asks for at each sample
+    (:func:`route_course`); course changes are then measured from it instead of from the course at the start.
     Raises ValueError on mismatched shapes, non-finite values, fewer than two samples or time not increasing.
     """
     t = np.asarray(t_s, dtype=float)
@@ -372,8 +400,15 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
     nominal = (t <= t[0] + cfg.nominal_window_s) & (np.arange(t.size) < max(k_off, 1))
     chi0 = math.atan2(float(np.mean(np.sin(own[nominal, 2]))), float(np.mean(np.cos(own[nominal, 2]))))
     u0 = float(np.mean(own[nominal, 3]))
+    if route_course_rad is not None:
+        route = np.asarray(route_course_rad, dtype=float)
+        if route.shape != t.shape or not np.all(np.isfinite(route)):
+            raise ValueError(f"route_course_rad: expected {t.shape} finite values, got {route.shape}")
+        off_course = np.degrees(wrap_pi(own[:, 2] - route))  # + to starboard of the route
+    else:
+        off_course = np.degrees(wrap_pi(own[:, 2] - chi0))
     win = slice(0, kc + 1)
-    dchi = np.degrees(wrap_pi(own[win, 2] - chi0))
+    dchi = off_course[win]
     du = np.abs(own[win, 3] - u0) / max(u0, 1e-6)
     # a port turn counts while there is a risk of collision (Rules 14(a), 17(c): "so as to involve risk of
     # collision"): the CPA ahead and predicted closer than action_required_d_cpa_m at that sample (true states),
@@ -398,7 +433,7 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
         kf = int(np.argmax(free)) if free.any() else t.size - 1
         so_until = float(t[kf])
         w = slice(0, max(kf, 1))
-        so_course = float(np.max(np.abs(np.degrees(wrap_pi(own[w, 2] - chi0)))))
+        so_course = float(np.max(np.abs(off_course[w])))
         so_speed = float(np.max(np.abs(own[w, 3] - u0)) / max(u0, 1e-6))
 
     m = Measures(t_cpa_s=t_c, r_cpa_m=r_cpa, predicted_d_cpa_m=d_cpa0, action_required=required,
@@ -487,8 +522,10 @@ def _rules(enc: Encounter, m: Measures, safety: float, u0: float, cfg: ScoringCo
 
 def score_run(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, cfg: ScoringConfig | None = None, *,
               names: Sequence[str] | None = None, encounters: Sequence[Encounter | None] | None = None,
-              colregs: ColregsConfig | None = None) -> RunScore:
-    """Score own ship (T, 4) against every target of ``traffic`` (V, T, 4); see :func:`score_encounter`."""
+              colregs: ColregsConfig | None = None, route_ne: np.ndarray | None = None) -> RunScore:
+    """Score own ship (T, 4) against every target of ``traffic`` (V, T, 4); see :func:`score_encounter`.
+    ``route_ne`` (P, 2): own ship's route (its nominal trajectory's points); course changes are measured
+    from the course of the route's nearest segment (:func:`route_course`)."""
     cfg = cfg or ScoringConfig()
     traffic = np.asarray(traffic, dtype=float)
     if traffic.ndim != 3 or traffic.shape[2] != 4:
@@ -497,11 +534,12 @@ def score_run(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, cfg: Scorin
     encs = [(encounters[i] if encounters is not None and i < len(encounters) else None)
             or classify_start(own[0], traffic[i, 0], colregs) for i in range(traffic.shape[0])]
     released = released_times(t_s, own, traffic, encs, cfg)
+    route = route_course(route_ne, own[:, :2]) if route_ne is not None else None
     out = []
     for i in range(traffic.shape[0]):
         name = names[i] if names is not None and i < len(names) else ""
         out.append(score_encounter(t_s, own, traffic[i], cfg, encounter=encs[i], colregs=colregs, index=i,
-                                   name=name, released_s=released[i]))
+                                   name=name, released_s=released[i], route_course_rad=route))
     return RunScore(tuple(out))
 
 
@@ -511,4 +549,4 @@ FROM_SCENARIO = {"head-on": Encounter.HEAD_ON, "crossing-starboard": Encounter.G
 
 __all__ = ["ACTING", "Encounter", "EncounterScore", "FROM_SCENARIO", "Measures", "RuleScore", "RunScore",
            "ScoringConfig", "classify_start", "load_scoring_config", "released_times", "risk_of_collision",
-           "safety_score", "score_encounter", "score_run"]
+           "route_course", "safety_score", "score_encounter", "score_run"]

@@ -21,6 +21,7 @@ from companion.scenario.scoring import (
     classify_start,
     load_scoring_config,
     released_times,
+    route_course,
     safety_score,
     score_encounter,
     score_run,
@@ -217,6 +218,34 @@ def test_the_other_duty_begins_where_the_interpreter_would_enter_it(meet_s):
     far = sample(on_collision_course(STRAIGHT, 270.0, 10.0, meet_s, miss_m=1500.0))
     assert released_times(T, sample(STRAIGHT), np.stack([port, far]),
                           [Encounter.STAND_ON, Encounter.GIVE_WAY], CFG) == [None, None]
+
+
+# ---- a route that bends ---------------------------------------------------------------------------
+
+def test_route_course_is_the_nearest_segments_heading():
+    route = np.array([[0.0, 0.0], [1000.0, 0.0], [1000.0, 0.0], [1000.0, 1000.0]])  # north, then east
+    pts = np.array([[10.0, 30.0], [500.0, -200.0], [990.0, 500.0], [1300.0, 900.0], [1100.0, -50.0]])
+    got = np.degrees(route_course(route, pts))
+    assert got == pytest.approx([0.0, 0.0, 90.0, 90.0, 0.0])  # the last: 100 m past the corner, 50 m off
+    with pytest.raises(ValueError, match="non-zero length"):
+        route_course(np.array([[5.0, 5.0], [5.0, 5.0]]), pts)
+
+
+def test_a_route_bend_is_no_port_turn_when_the_route_is_known():
+    """The route turns 40 deg to port at 100 s; a vessel meets own ship head-on on the new leg at 400 s;
+    own ship follows the bend, then alters 40 deg to starboard at 250 s. Measured from the course at the
+    start the bend is a 40 deg port turn in a head-on (serious); measured from the route it is none."""
+    route_mover = own(Turn(100.0, -40.0))
+    tgt = sample(on_collision_course(route_mover, 140.0, 10.0, 400.0))
+    sailed = sample(own(Turn(100.0, -40.0), Turn(250.0, 40.0)))
+    route = sample(route_mover)[:, :2]
+    ho = [Encounter.HEAD_ON]  # the scenario's declared situation (at t = 0, before the bend, she crosses)
+    from_start = score_run(T, sailed, tgt[None], CFG, encounters=ho).encounters[0]
+    from_route = score_run(T, sailed, tgt[None], CFG, encounters=ho, route_ne=route).encounters[0]
+    assert from_start.serious and from_start.measures.port_turn_deg > 30.0
+    assert not from_route.serious and from_route.measures.port_turn_deg < CFG.port_deadband_deg  # 1.5: the arc
+    assert from_route.measures.max_starboard_deg == pytest.approx(40.0, abs=1.0)
+    assert from_route.by_rule("14").score >= 0.9
 
 
 # ---- overtaking (Rule 13) --------------------------------------------------------------------------

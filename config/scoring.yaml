@@ -63,7 +63,8 @@ scoring:
   # and meeting one duty means leaving the other (Rule 2(b)); the planner frees itself the same way
   # (config/colregs.yaml stand_on). The other duty counts from the interpreter's entry criterion: predicted
   # d_CPA < action_required_d_cpa_m and 0 <= t_CPA <= duty_t_cpa_s (Paper I Table 2: 270 s). The 17(c)
-  # port-turn term is kept.
+  # port-turn term is kept. The same criterion is the "risk of collision" during which a port turn counts
+  # (Rules 14(a), 17(c)): not a vessel still 5 minutes away.
   duty_t_cpa_s: 270.0
   # Weights w of the penalty terms: a rule's score is S_safety * prod(1 - w * P).
   w_delay: 0.5

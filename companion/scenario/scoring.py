@@ -80,8 +80,8 @@ class ScoringConfig:
     onset_course_deg: float = param(5.0, min=0.0, max=90.0, doc="course change that marks an action")
     onset_speed_frac: float = param(0.1, min=0.0, max=1.0, doc="relative speed change that marks an action")
     action_required_d_cpa_m: float = param(900.0, min=0.0, doc="Paper I Table 2 d_CPA entry criterion")
-    duty_t_cpa_s: float = param(270.0, min=0.0, doc="Paper I Table 2 t_CPA entry criterion: a duty towards "
-                                "another vessel ends a stand-on duty from here (released_times)")
+    duty_t_cpa_s: float = param(270.0, min=0.0, doc="Paper I Table 2 t_CPA entry criterion: the risk of collision "
+                                "of the port-turn terms and of a duty that ends a stand-on duty (released_times)")
     r_safe_m: float = param(200.0, min=0.0, doc="S_safety = 1 from here (issue 14 median pass)")
     r_near_miss_m: float = param(100.0, min=0.0, doc="S_safety = 1 - gamma_near_miss (issue 14 minimum)")
     r_collision_m: float = param(15.0, min=0.0, doc="S_safety = 0 (sum of half-lengths)")
@@ -328,12 +328,13 @@ def _relative(own: np.ndarray, target: np.ndarray):
 
 
 def risk_of_collision(own: np.ndarray, target: np.ndarray, cfg: ScoringConfig) -> np.ndarray:
-    """(T,) bool: at each sample the CPA is ahead and predicted (straight lines, Paper I eqs. 9-10, true
-    states) closer than ``action_required_d_cpa_m``."""
+    """(T,) bool: at each sample the CPA is ahead, within ``duty_t_cpa_s`` and predicted (straight lines,
+    Paper I eqs. 9-10, true states) closer than ``action_required_d_cpa_m``: the interpreter's entry
+    criterion (Paper I eq. 12)."""
     dp_n, dp_e, dv_n, dv_e = _relative(own, target)
     t_cpa = time_to_cpa(dp_n, dp_e, dv_n, dv_e)
-    return (t_cpa >= 0.0) & (distance_at(dp_n, dp_e, dv_n, dv_e, np.maximum(t_cpa, 0.0))
-                             < cfg.action_required_d_cpa_m)
+    return ((t_cpa >= 0.0) & (t_cpa <= cfg.duty_t_cpa_s)
+            & (distance_at(dp_n, dp_e, dv_n, dv_e, np.maximum(t_cpa, 0.0)) < cfg.action_required_d_cpa_m))
 
 
 def released_times(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, encounters: Sequence[Encounter],
@@ -349,9 +350,7 @@ def released_times(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, encoun
             first_duty.append(None)
             continue
         k_cpa = int(np.argmin(np.hypot(traffic[j, :, 0] - own[:, 0], traffic[j, :, 1] - own[:, 1])))
-        dp_n, dp_e, dv_n, dv_e = _relative(own, traffic[j])
-        risk = (risk_of_collision(own, traffic[j], cfg)
-                & (time_to_cpa(dp_n, dp_e, dv_n, dv_e) <= cfg.duty_t_cpa_s))[:k_cpa + 1]
+        risk = risk_of_collision(own, traffic[j], cfg)[:k_cpa + 1]
         first_duty.append(float(t[int(np.argmax(risk))]) if risk.any() else None)
     out: list[float | None] = []
     for i, enc in enumerate(encounters):
@@ -411,8 +410,8 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
     dchi = off_course[win]
     du = np.abs(own[win, 3] - u0) / max(u0, 1e-6)
     # a port turn counts while there is a risk of collision (Rules 14(a), 17(c): "so as to involve risk of
-    # collision"): the CPA ahead and predicted closer than action_required_d_cpa_m at that sample (true states),
-    # not a route's bend with the other vessel a kilometre off after she turned away
+    # collision"): the CPA ahead within duty_t_cpa_s and predicted closer than action_required_d_cpa_m at that
+    # sample (true states), not a route's bend with the other vessel a kilometre off after she turned away
     risk = risk_of_collision(own[win], target[win], cfg)
     max_stbd, max_port = float(max(dchi.max(), 0.0)), float(max(-dchi.min(), 0.0))
     port_risk = float(max(-dchi[risk].min(), 0.0)) if risk.any() else 0.0

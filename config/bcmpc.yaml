@@ -19,6 +19,7 @@ bcmpc:
   w_align: 1.5  # w_al (Paper H)
   w_position: 1.0  # w_p, fixed to 1 (Paper F)
   w_course: 100.0  # w_chi, per rad (Paper F)
+  align_course: "los_when_clear"  # course reference of the course term (eq. 28): path = chi_d(t) (Paper F), los = eq. 21 at the predicted position, los_when_clear = los while nothing is to be avoided
   w_avoid_moving: 6000.0  # w_av,m
   w_avoid_static: 30.0  # w_av,s
   w_tran_speed: 2100.0  # w_t,U

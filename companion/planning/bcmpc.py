@@ -73,6 +73,9 @@ class BcmpcConfig:
     w_align: float = param(1.5, min=0.0, doc="w_al (Paper H)")
     w_position: float = param(1.0, min=0.0, doc="w_p, fixed to 1 (Paper F)")
     w_course: float = param(100.0, min=0.0, doc="w_chi, per rad (Paper F)")
+    align_course: str = param("path", choices=("path", "los", "los_when_clear"),
+                              doc="course reference of eq. 28's course term: path = chi_d(t) of the desired "
+                                  "trajectory (Paper F), los = eq. 21's LOS course at the predicted position")
     w_avoid_moving: float = param(6000.0, min=0.0, doc="w_av,m")
     w_avoid_static: float = param(30.0, min=0.0, doc="w_av,s")
     w_tran_speed: float = param(2100.0, min=0.0, doc="w_t,U")
@@ -391,11 +394,6 @@ class BranchingCourseMpc:
         dt = c.sample_time_s
         w = np.full(tree.times.shape, dt)
         w[0] = w[-1] = dt / 2  # trapezoidal weights of the integrals
-        pn, pe, _, _ = traj.sample(tree.times)
-        chi_traj = traj.course(tree.times)
-        align = tree.per_prefix(lambda n, e, chi, n_d, e_d, chi_t: c.w_position * np.hypot(n - n_d, e - e_d)
-                                + c.w_course * np.abs(wrap_pi(chi - chi_t)),
-                                (tree.north, tree.east, tree.chi_bar), (pn, pe, chi_traj)) @ w  # eq. 28
         k = tree.valid.shape[0]
         avoid_m = np.zeros(k)
         collide = np.zeros(k, dtype=bool)
@@ -406,6 +404,18 @@ class BranchingCourseMpc:
             occ = tree.per_prefix(self.grid.lookup, (tree.north, tree.east))
             avoid_s = occ @ w  # Paper H eq. 5
             collide |= (occ >= 100.0).any(axis=1)
+        los = c.align_course == "los" or (c.align_course == "los_when_clear" and self.clear_of_obstacles(avoid_m, avoid_s))
+        pn, pe, _, _ = traj.sample(tree.times)
+        chi_traj = traj.course(tree.times)
+
+        def align_rate(n, e, chi, n_d, e_d, chi_t):
+            ref = chi_t
+            if los:  # eq. 21 at the predicted position, the path particle at p_d(t)
+                cross = -(n - n_d) * np.sin(chi_t) + (e - e_d) * np.cos(chi_t)  # + to starboard of the path
+                ref = chi_t + np.arctan(-cross / c.lookahead_m)
+            return c.w_position * np.hypot(n - n_d, e - e_d) + c.w_course * np.abs(wrap_pi(chi - ref))
+
+        align = tree.per_prefix(align_rate, (tree.north, tree.east, tree.chi_bar), (pn, pe, chi_traj)) @ w  # eq. 28
         tran_u = np.zeros(k, dtype=bool)
         tran_chi = np.zeros(k, dtype=bool)
         if previous is not None:
@@ -425,6 +435,11 @@ class BranchingCourseMpc:
                  "tran_course": c.w_tran_course * tran_chi}
         cost = sum(terms.values())
         return cost, terms, collide, tran_u, tran_chi
+
+    def clear_of_obstacles(self, avoid_moving: np.ndarray, avoid_static: np.ndarray) -> bool:
+        """Nothing to avoid: no candidate has an obstacle cost and no COLREGs course restriction is in force."""
+        return not (avoid_moving.any() or avoid_static.any() or self.no_port_turn_from is not None
+                    or self.no_port_turn_head_on is not None)
 
     def _moving_obstacle_cost(self, tree: _Tree, tracks, w: np.ndarray):
         """Eq. (31) with w_i = 1 and the penalty of eq. (34), summed per trajectory.

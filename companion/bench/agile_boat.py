@@ -24,6 +24,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from companion.config import CONFIG_DIR
 from companion.demo import GroundStation
 from companion.link.settings import load_link_config
@@ -162,6 +164,10 @@ def sail(out: Path, name: str, vessel: Path, speedup: float, side_m: float, spee
     square = [(side_m, 0.0), (side_m, side_m), (0.0, side_m), (0.0, 0.0)]
     track: list[tuple[float, float, float]] = []
     texts: list[str] = []
+    # the companion completes the mission as the boat enters the last waypoint's acceptance radius; stopping the
+    # record then measured that radius (9.1-10.3 m in every run), not the closest approach of the boat, which
+    # sails on (zero throttle) for ``coast_s`` of autopilot time
+    t_done, coast_s = None, 5.0
     try:
         time.sleep(3.0)
         run = _start([sys.executable, "-m", "companion.cli", "-v", "run", "--connect", f"tcp:127.0.0.1:{comp_port}",
@@ -184,9 +190,11 @@ def sail(out: Path, name: str, vessel: Path, speedup: float, side_m: float, spee
                 break
             if t_engaged is not None and track and track[-1][0] - t_engaged > max_sim_s:
                 break
-            if t_engaged is not None and (_all_reached(track, square, accept_m)
-                                          or any("mission complete" in t for t in texts)):
-                break
+            if t_done is None and t_engaged is not None and track and (
+                    _all_reached(track, square, accept_m) or any("mission complete" in t for t in texts)):
+                t_done = track[-1][0]
+            if t_done is not None and track[-1][0] - t_done > coast_s:
+                break  # the boat's track a little past the completion: the last waypoint's closest approach
             time.sleep(0.02)
         gcs.close()
     finally:
@@ -201,9 +209,11 @@ def sail(out: Path, name: str, vessel: Path, speedup: float, side_m: float, spee
            "disengaged": [t for t in texts if "disengaged" in t],
            "companion_texts": texts[-12:],
            "track": _thin(track)}
+    res.update(track_metrics(res, side_m))
     print(f"{name}: closest approach per waypoint, in order {res['closest_m']} m; all within {accept_m:g} m: "
-          f"{order_ok}; {res['simulated_s']} s simulated{'; ' + res['disengaged'][0] if res['disengaged'] else ''}",
-          flush=True)
+          f"{order_ok}; {res['simulated_s']} s simulated; off the legs max {res['path_deviation_max_m']} m, "
+          f"RMS {res['path_deviation_rms_m']} m; course changing > 5 deg/s for {res['course_unsteady_s']} s"
+          f"{'; ' + res['disengaged'][0] if res['disengaged'] else ''}", flush=True)
     return res
 
 
@@ -220,6 +230,38 @@ def closest_in_order(track, waypoints) -> list[float]:
         out.append(d[i])
         start += i
     return out
+
+
+def path_deviation(track, polyline) -> tuple[float, float]:
+    """(max, RMS) over the track of the distance to the mission's polyline (its legs as segments), m."""
+    a = np.asarray(polyline[:-1], dtype=float)
+    d = np.asarray(polyline[1:], dtype=float) - a
+    q = np.asarray([(n, e) for _, n, e in track], dtype=float)
+    if q.size == 0:
+        return math.inf, math.inf
+    u = np.clip(np.einsum("qsj,sj->qs", q[:, None, :] - a[None], d) / np.einsum("sj,sj->s", d, d), 0.0, 1.0)
+    dist = np.hypot(*np.moveaxis(q[:, None, :] - (a[None] + u[..., None] * d[None]), -1, 0)).min(axis=1)
+    return float(dist.max()), float(np.sqrt(np.mean(dist**2)))
+
+
+def unsteady_s(track, rate_dps: float = 5.0) -> float:
+    """Seconds of the track whose course over ground changes faster than ``rate_dps`` (a heading that
+    oscillates: the bundled boat's model on the agile hull), from the track at about 1 s."""
+    t = np.asarray([p[0] for p in track], dtype=float)
+    if t.size < 3:
+        return 0.0
+    ne = np.asarray([(n, e) for _, n, e in track], dtype=float)
+    course = np.unwrap(np.arctan2(np.diff(ne[:, 1]), np.diff(ne[:, 0])))
+    rate = np.degrees(np.abs(np.diff(course))) / np.maximum(np.diff(t[1:]), 1e-6)
+    return float(np.sum(np.diff(t[1:])[rate > rate_dps]))
+
+
+def track_metrics(res: dict, side_m: float) -> dict:
+    """The path-following numbers of one sailing run from its (thinned) track."""
+    square = [(0.0, 0.0), (side_m, 0.0), (side_m, side_m), (0.0, side_m), (0.0, 0.0)]
+    dev_max, dev_rms = path_deviation(res["track"], square)
+    return {"path_deviation_max_m": round(dev_max, 1), "path_deviation_rms_m": round(dev_rms, 1),
+            "course_unsteady_s": round(unsteady_s(res["track"]), 1)}
 
 
 def _thin(track, every_s: float = 1.0) -> list[tuple[float, float, float]]:
@@ -261,7 +303,8 @@ def figure(results: dict, path: Path, side_m: float) -> None:
             r = results[k]
             ax.plot([e for _, _, e in r["track"]], [n for _, n, _ in r["track"]], lw=1.2,
                     label=f"run {k.split('-')[-1]}: " + " / ".join(f"{c:.0f}" for c in r["closest_m"]) + " m"
-                    + (" (all within)" if r["all_reached_in_order"] else ""))
+                    + (" (all within)" if r["all_reached_in_order"] else "")
+                    + (f"; off the legs <= {r['path_deviation_max_m']:.0f} m" if "path_deviation_max_m" in r else ""))
         for n, e in square[1:]:
             radius = results[runs[0]]["acceptance_radius_m"] if runs else 10.0
             ax.add_patch(plt.Circle((e, n), radius, fill=False, color="r", lw=0.8))
@@ -293,8 +336,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--figure-from", type=Path, default=None, help="only draw the figure of this results.json")
     args = p.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    if args.figure_from is not None:
-        figure(json.loads(args.figure_from.read_text()), args.out / "agile_square.png", args.side)
+    if args.figure_from is not None:  # also adds the path-following numbers to runs recorded without them
+        results = json.loads(args.figure_from.read_text())
+        for v in results.values():
+            if isinstance(v, dict) and "track" in v and "path_deviation_max_m" not in v:
+                v.update(track_metrics(v, args.side))
+        (args.out / "results.json").write_text(json.dumps(results, indent=2))
+        figure(results, args.out / "agile_square.png", args.side)
         return 0
     env0 = {k: v for k, v in os.environ.items() if k != "COMPANION_CONFIG"}
     wall0 = time.monotonic()

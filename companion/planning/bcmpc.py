@@ -75,7 +75,9 @@ class BcmpcConfig:
     w_course: float = param(100.0, min=0.0, doc="w_chi, per rad (Paper F)")
     align_course: str = param("path", choices=("path", "los", "los_when_clear"),
                               doc="course reference of eq. 28's course term: path = chi_d(t) of the desired "
-                                  "trajectory (Paper F), los = eq. 21's LOS course at the predicted position")
+                                  "trajectory (Paper F), los = eq. 21's LOS course at the predicted position, "
+                                  "los_when_clear = los while no candidate has an obstacle cost and no Rule 14/17 "
+                                  "restriction is set, else path (docs/short-term.md)")
     w_avoid_moving: float = param(6000.0, min=0.0, doc="w_av,m")
     w_avoid_static: float = param(30.0, min=0.0, doc="w_av,s")
     w_tran_speed: float = param(2100.0, min=0.0, doc="w_t,U")

@@ -24,6 +24,7 @@ from companion.scenario.scoring import (
     ScoringConfig,
     classify_start,
     released_times,
+    route_course,
     score_encounter,
 )
 
@@ -58,17 +59,20 @@ def encounter_start(own: np.ndarray, target: np.ndarray, *, d_cpa_m: float = 900
 
 def score_from_entry(t_s: np.ndarray, own: np.ndarray, traffic: np.ndarray, cfg: ScoringConfig, *,
                      names: Sequence[str], encounters: Sequence[Encounter | None],
-                     d_cpa_m: float = 900.0, t_cpa_s: float = 270.0, earliest_s: float | None = None
-                     ) -> tuple[RunScore, list[float]]:
+                     d_cpa_m: float = 900.0, t_cpa_s: float = 270.0, earliest_s: float | None = None,
+                     route_ne: np.ndarray | None = None) -> tuple[RunScore, list[float]]:
     """:func:`companion.scenario.scoring.score_run`, each target from its :func:`encounter_start` (not before
     ``earliest_s``: e.g. when the own ship is under way); the score and the start times (s). A stand-on
-    encounter's duty ends where own ship must keep out of the way of another vessel (``released_times``)."""
+    encounter's duty ends where own ship must keep out of the way of another vessel (``released_times``).
+    ``route_ne`` (P, 2): own ship's route; course changes are measured from it (``route_course``)."""
     k0 = 0 if earliest_s is None else int(np.searchsorted(t_s, earliest_s))
     ks = [min(encounter_start(own[k0:], traffic[i, k0:], d_cpa_m=d_cpa_m, t_cpa_s=t_cpa_s) + k0, len(t_s) - 2)
           for i in range(traffic.shape[0])]
     encs = [encounters[i] or classify_start(own[k], traffic[i, k]) for i, k in enumerate(ks)]
     released = released_times(t_s[k0:], own[k0:], traffic[:, k0:], encs, cfg)
+    route = route_course(route_ne, own[:, :2]) if route_ne is not None else None
     out = [score_encounter(t_s[k:], own[k:], traffic[i, k:], cfg, encounter=encs[i], index=i, name=names[i],
-                           released_s=released[i]) for i, k in enumerate(ks)]
+                           released_s=released[i], route_course_rad=None if route is None else route[k:])
+           for i, k in enumerate(ks)]
     starts = [float(t_s[k]) for k in ks]
     return RunScore(tuple(out)), starts

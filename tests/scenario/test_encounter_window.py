@@ -59,3 +59,17 @@ def test_an_entry_that_exits_again_before_the_closest_approach_does_not_start_th
     cfg = ScoringConfig()
     score, starts = score_from_entry(t, own, target[None], cfg, names=["ho"], encounters=[Encounter.HEAD_ON])
     assert starts[0] == t[k] and score.encounters[0].measures.max_port_deg < 1.0
+
+
+def test_with_the_route_the_bend_is_no_port_turn_whole_run_or_windowed():
+    """The planned bend is the route's: measured from the route (its own positions) neither score reads it."""
+    t, own, traffic = _route_with_a_port_bend()
+    cfg = ScoringConfig()
+    route = own[:, :2]
+    whole = score_run(t, own, traffic, cfg, names=["port"], encounters=[Encounter.STAND_ON], route_ne=route)
+    windowed, _ = score_from_entry(t, own, traffic, cfg, names=["port"], encounters=[Encounter.STAND_ON],
+                                   route_ne=route)
+    for s in (whole, windowed):
+        e = s.encounters[0]
+        assert not s.serious and e.measures.port_turn_deg < cfg.port_deadband_deg
+        assert e.by_rule("17").penalties["course_kept"] == 0.0

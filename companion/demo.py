@@ -321,7 +321,7 @@ def _chart_polygons(scenario) -> tuple:
 def main(args) -> int:
     from companion.scenario.encounter_window import score_from_entry
     from companion.scenario.format import load_scenario
-    from companion.scenario.report import metrics, plot, route_points
+    from companion.scenario.report import metrics, plot
     from companion.scenario.scoring import FROM_SCENARIO, load_scoring_config
     from sitl.config import load_sitl_config
     from sitl.mavlink_endpoints import EndpointError
@@ -438,7 +438,8 @@ def main(args) -> int:
     score, starts = score_from_entry(log.times_s, log.own, log.traffic, load_scoring_config(),
                                      names=[v.name for v in sc.traffic],
                                      encounters=[FROM_SCENARIO.get(x) for x in sc.situations],
-                                     earliest_s=underway_t, route_ne=route_points(log))
+                                     earliest_s=underway_t)  # no route_ne: the log has the mission's straight
+    # leg, not the high-level plan round the islands the companion sailed; each window's own start is the nominal
     m["colregs_score_whole_run"] = m["colregs_score"]
     m["colregs_score"] = score.to_dict()
     t_first = float(log.times_s[0]) if log.times_s.size else 0.0

@@ -40,8 +40,9 @@ Terms (per target; t_0 the first sample, t_c the time of the actual CPA, the min
   clip((ahead_ok - x)/(ahead_ok - ahead_serious)); 0 if it never crosses ahead. Overtaking, ahead_ok is
   overtaking_clear (Rule 13(d): the duty lasts until past and clear; a return to a shared route 1 km ahead
   of her is no fault).
-- P_course, P_speed (Rule 17(a)(i)): the largest course / relative speed change before the stand-on
-  duty ends (time to CPA < stand_on_free_t_s or range < stand_on_free_r_m), through the deadband/full
+- P_course, P_speed (Rule 17(a)(i)): the largest course / relative speed change from the course and speed
+  own ship had when the stand-on duty began (the first risk of collision: the interpreter's entry
+  criterion, see ``risk_of_collision``) until it ends (time to CPA < stand_on_free_t_s or range < stand_on_free_r_m), through the deadband/full
   ramp. In a run with several vessels the duty also ends when own ship must keep out of the way of
   another one (:func:`released_times`): Rule 17(a)(i) is a rule "where one of two vessels" gives way;
   with a head-on, give-way or overtaking duty towards a third vessel at risk of collision the stand-on
@@ -188,6 +189,7 @@ class Measures:
     stand_on_speed_frac: float | None
     stand_on_until_s: float | None
     port_turn_deg: float = 0.0      # largest course change to port in [t_0, t_c] while a risk of collision exists
+    stand_on_from_s: float | None = None  # the stand-on duty began (the first risk of collision)
 
 
 @dataclass(frozen=True)
@@ -424,22 +426,29 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
 
     crossed = _crossed_ahead(own, target)
     beta_c = float(relative_bearing(own[kc, 2], dp_n[kc], dp_e[kc]))
-    so_course = so_speed = so_until = None
+    so_course = so_speed = so_until = so_from = None
     if enc in (Encounter.STAND_ON, Encounter.OVERTAKEN):
         free = (t_c - t <= cfg.stand_on_free_t_s) | (rng <= cfg.stand_on_free_r_m)
         if released_s is not None:
             free |= t >= released_s
+        # the duty begins with the risk of collision (Rule 17(a)(i) in a crossing "so as to involve risk of
+        # collision", Rule 15): a vessel met 15 minutes later imposes nothing on the course sailed now
+        at_risk = risk_of_collision(own[:kc + 1], target[:kc + 1], cfg)
+        kb = int(np.argmax(at_risk)) if at_risk.any() else kc
+        free[:kb] = False
         kf = int(np.argmax(free)) if free.any() else t.size - 1
-        so_until = float(t[kf])
-        w = slice(0, max(kf, 1))
-        so_course = float(np.max(np.abs(off_course[w])))
-        so_speed = float(np.max(np.abs(own[w, 3] - u0)) / max(u0, 1e-6))
+        so_from, so_until = float(t[kb]), float(t[kf])
+        w = slice(kb, max(kf, kb + 1))
+        # her course and speed as the duty begins are the ones to keep
+        so_course = float(np.max(np.abs(wrap_pi(np.radians(off_course[w] - off_course[kb])))) * 180.0 / math.pi)
+        u_b = float(own[kb, 3]) if kb > 0 else u0
+        so_speed = float(np.max(np.abs(own[w, 3] - u_b)) / max(u_b, 1e-6))
 
     m = Measures(t_cpa_s=t_c, r_cpa_m=r_cpa, predicted_d_cpa_m=d_cpa0, action_required=required,
                  onset_s=onset_s, onset_range_m=onset_r, onset_t_cpa_s=onset_tc, max_starboard_deg=max_stbd,
                  max_port_deg=max_port, max_speed_change_frac=max_du, crossed_ahead_m=crossed,
                  passed_to_port=beta_c < 0.0, stand_on_course_deg=so_course, stand_on_speed_frac=so_speed,
-                 stand_on_until_s=so_until, port_turn_deg=port_risk)
+                 stand_on_until_s=so_until, port_turn_deg=port_risk, stand_on_from_s=so_from)
     rules = _rules(enc, m, safety, u0, cfg)
     return EncounterScore(target=index, name=name or f"target {index}", encounter=enc, safety=safety,
                           rules=rules, measures=m)

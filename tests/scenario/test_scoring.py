@@ -185,6 +185,20 @@ def test_stand_on_turning_to_port_towards_the_give_way_vessel_is_serious():
     assert s.serious and any("17(c)" in x for x in s.by_rule("17").reasons)
 
 
+def test_the_stand_on_duty_begins_with_the_risk_of_collision_not_at_the_start():
+    """Own ship alters 40 deg to starboard at 30 s (for nothing in this test) and holds the new course; a vessel
+    from port on a collision course with that new course meets it at 500 s. The duty to keep course and speed
+    begins at her entry (t_CPA <= 270 s, i.e. about 230 s): the turn at 30 s is no Rule 17(a)(i) fault."""
+    sailed = own(Turn(30.0, 40.0))
+    tgt = sample(on_collision_course(sailed, 130.0, 10.0, 500.0))
+    s = score_encounter(T, sample(sailed), tgt, CFG, encounter=Encounter.STAND_ON)
+    assert s.measures.stand_on_from_s == pytest.approx(500.0 - CFG.duty_t_cpa_s, abs=2.0)
+    assert s.measures.stand_on_course_deg < 1.0 and s.by_rule("17").penalties["course_kept"] == 0.0
+    late = sample(own(Turn(30.0, 40.0), Turn(300.0, 30.0)))  # and a turn while standing on: a fault
+    s2 = score_encounter(T, late, tgt, CFG, encounter=Encounter.STAND_ON)
+    assert s2.by_rule("17").penalties["course_kept"] == 1.0
+
+
 # ---- conflicting obligations: a stand-on vessel and a give-way duty at once ----------------------
 
 def test_a_give_way_duty_towards_another_vessel_ends_the_stand_on_duty_but_not_rule_17c():

@@ -37,9 +37,11 @@ def stem_of(sc) -> str:
     return f"{sc.name}-{sc.layer}-{sc.layers}-{sc.sensors.mode}-s{sc.seed}"
 
 
-def full_stack(path: Path):
+def full_stack(path: Path, layers: str = "full"):
+    """The scenario as the table runs it: seed 1; with the full stack Paper D's DW gives way to the BC-MPC,
+    with ``layers`` short each file keeps its own short-term layer (the papers' single-layer runs)."""
     sc = load_scenario(path)
-    return with_overrides(sc, seed=1, layers="full", layer=LAYER.get(sc.name))
+    return with_overrides(sc, seed=1, layers=layers, layer=LAYER.get(sc.name) if layers == "full" else None)
 
 
 def _side(v: dict) -> str:
@@ -62,7 +64,7 @@ def _ms(mean, mx) -> str:
     return "–/–" if mean is None else f"{mean:.0f}/{mx:.0f}"
 
 
-def row(m: dict, paper: PaperReference) -> str:
+def row(m: dict, paper: PaperReference, layers: str = "full") -> str:
     """One results-table row from a run's metrics JSON and the scenario's paper numbers."""
     vessels = ", ".join(_side(v) for v in m["vessels"]) or "–"
     ref = ", ".join(f"{k} {v:g}" for k, v in paper.min_distance_m.items() if k != "static") or "–"
@@ -77,7 +79,7 @@ def row(m: dict, paper: PaperReference) -> str:
     mid_ms = _ms(float(np.mean(mid)), float(np.max(mid))) if mid else "–/–"
     high = c.get("highlevel_task_max")
     collision = " **collision**" if m["collision"] else ""
-    return (f"| {m['scenario']} | {m['layer']} / full / {m['sensors']} | {vessels}{collision} | {ref} | {static} | "
+    return (f"| {m['scenario']} | {m['layer']} / {layers} / {m['sensors']} | {vessels}{collision} | {ref} | {static} | "
             f"{scores} | {labels_seen(m)} | {_ms(c['short_term_mean'], c['short_term_max'])} | {mid_ms} | "
             f"{'–' if high is None else f'{high:.0f}'} | {m['wall_s']:.0f} |")
 
@@ -87,6 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--run", action="store_true", help="run the scenarios that have no JSON in --out yet")
     ap.add_argument("--out", default="out/paper-full", help="folder of the metrics JSONs")
     ap.add_argument("--only", nargs="*", default=None, help="scenario names (default: all paper-*.yaml)")
+    ap.add_argument("--layers", choices=("full", "short"), default="full",
+                    help="full (the default) or short: the short-term layer alone, as the papers' experiments")
     args = ap.parse_args(argv)
     out = Path(args.out)
     rows = [HEADER]
@@ -94,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     for path in scenario_files():
         if args.only and path.stem not in args.only:
             continue
-        sc = full_stack(path)
+        sc = full_stack(path, args.layers)
         js = out / f"{stem_of(sc)}.json"
         if args.run and not js.exists():
             from companion.scenario.cli import run_one
@@ -102,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
             run_one(sc, out, plot=False)
         if js.exists():
             runs.append(json.loads(js.read_text()))
-            rows.append(row(runs[-1], sc.paper))
+            rows.append(row(runs[-1], sc.paper, args.layers))
         else:
             rows.append(f"| {sc.name} | not run | | | | | | | | | |")
     rows += ["", summary(runs)]

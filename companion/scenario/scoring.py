@@ -433,8 +433,7 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
             free |= t >= released_s
         # the duty begins with the risk of collision (Rule 17(a)(i) in a crossing "so as to involve risk of
         # collision", Rule 15): a vessel met 15 minutes later imposes nothing on the course sailed now
-        at_risk = risk_of_collision(own[:kc + 1], target[:kc + 1], cfg)
-        kb = int(np.argmax(at_risk)) if at_risk.any() else kc
+        kb = int(np.argmax(risk)) if risk.any() else kc  # risk: over [t_0, t_c], as for the port turn above
         free[:kb] = False
         kf = int(np.argmax(free)) if free.any() else t.size - 1
         so_from, so_until = float(t[kb]), float(t[kf])

@@ -722,14 +722,14 @@ class AutonomyCore:
             self.short_term.previous = self._plan  # continue from the plan the controller follows
             if hasattr(self.short_term, "speed_reference_of"):  # the speed cap from the route, not a catch-up
                 self.short_term.speed_reference_of = self._nominal
-            own_t = at_time(own, release)
+            own_t, followed = at_time(own, release), traj
             if self.follows_active_leg and traj is self._nominal:  # a mission leg is a path, not a schedule:
                 traj = join_at_nearest(traj, own_t.north_m, own_t.east_m, release)  # p_d(release) abeam the boat
             res = self.short_term.step(own_t, tracks, traj, release)
         except Exception as exc:  # reported on the loop thread; the controller follows the leg
             return ShortTermOutcome(release, None, None, f"{type(exc).__name__}: {exc}", time.perf_counter() - t0)
         self._plan_tracks = tracks
-        return ShortTermOutcome(release, res.plan, res, None, time.perf_counter() - t0, followed=traj)
+        return ShortTermOutcome(release, res.plan, res, None, time.perf_counter() - t0, followed=followed)
 
     def on_short_term(self, out: ShortTermOutcome) -> None:
         if out.idle is not None:

@@ -153,3 +153,24 @@ def test_a_plan_arriving_while_standing_on_is_held_until_the_stand_on_is_over():
     # (how far to starboard the stand-on's Rule 17 action took it depends on the short-term layer)
     k = int(np.searchsorted(log.times_s, adopted[0]))
     assert log.own[-1, 1] < log.own[k, 1] - 150.0, (log.own[k, 1], log.own[-1, 1])
+
+
+def test_plan_records_say_the_short_term_layer_followed_the_mission_leg():
+    """On the mission legs (layers short) every plan record names the nominal as what was followed, with its
+    speed: the leg re-timed abeam the boat is still the nominal (a record saying "mid level" here misleads)."""
+    plans = []
+
+    def prepare(core):
+        record = core.sink.record
+
+        def keep(kind, t, fields):
+            if kind == "plan":
+                plans.append(fields)
+            record(kind, t, fields)
+
+        core.sink.record = keep
+        core.sink.recording = True  # the lock-step sink keeps no decision log by default
+
+    run(scenario_from_mapping(dict(HEAD_ON, duration_s=40)), prepare=prepare)
+    assert plans and all(p["follows"] == "nominal" for p in plans), [p.get("follows") for p in plans]
+    assert all(abs(p["U_follow"] - HEAD_ON["own_ship"]["trajectory"]["speed_mps"]) < 0.01 for p in plans)

@@ -20,6 +20,7 @@ import os
 import subprocess
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -266,10 +267,7 @@ def speed_reference_summary(records: list[dict]) -> dict:
     refs = [r for r in records if r["kind"] == "ref"]
     plans = [r for r in records if r["kind"] == "plan"]
     top = max(refs, key=lambda r: r["U_d"]) if refs else None
-    rules: dict[str, int] = {}
-    for p in plans:
-        if "rule" in p:
-            rules[p["rule"]] = rules.get(p["rule"], 0) + 1
+    rules = dict(Counter(p["rule"] for p in plans if "rule" in p))
     return {"max_U_d_mps": top["U_d"] if top else None, "max_U_d_at_s": round(top["t"], 1) if top else None,
             "plan_rules": rules,
             "plans_above_cap": [[round(p["t"], 1), p["U_max"], p["cap"], p["rule"]] for p in plans

@@ -22,7 +22,13 @@ import numpy as np
 from companion.config import param
 from companion.geo import wrap_pi
 from companion.model.vessel_model import VesselModel
-from companion.planning.guidance import DesiredTrajectory, LosGains, desired_accelerations, los_guidance
+from companion.planning.guidance import (
+    DesiredTrajectory,
+    LosGains,
+    desired_accelerations,
+    los_course,
+    los_guidance,
+)
 from companion.planning.motion_primitives import (
     SteadyStateEnvelope,
     acceleration_limits,
@@ -423,8 +429,7 @@ class BranchingCourseMpc:
         def align_rate(n, e, chi, n_d, e_d, chi_t):
             ref = chi_t
             if los:  # eq. 21 at the predicted position, the path particle at p_d(t)
-                cross = -(n - n_d) * np.sin(chi_t) + (e - e_d) * np.cos(chi_t)  # + to starboard of the path
-                ref = chi_t + np.arctan(-cross / c.lookahead_m)
+                ref = los_course(chi_t, n - n_d, e - e_d, c.lookahead_m)
             return c.w_position * np.hypot(n - n_d, e - e_d) + c.w_course * np.abs(wrap_pi(chi - ref))
 
         align = tree.per_prefix(align_rate, (tree.north, tree.east, tree.chi_bar), (pn, pe, chi_traj)) @ w  # eq. 28
@@ -509,7 +514,10 @@ class BranchingCourseMpc:
     def speed_cap(self, traj: DesiredTrajectory, time_s: float) -> float:
         """The highest speed reference: ``max_speed_factor`` x :meth:`nominal_speed`, never above U_max,LOS
         (eq. 23's sat)."""
-        return min(self.config.los_max_speed_mps, self.config.max_speed_factor * self.nominal_speed(traj, time_s))
+        return self._cap_of(self.nominal_speed(traj, time_s))
+
+    def _cap_of(self, nominal_mps: float) -> float:
+        return min(self.config.los_max_speed_mps, self.config.max_speed_factor * nominal_mps)
 
     def port_turns(self, tree: _Tree, course_rad: float) -> np.ndarray:
         """(K,) True for candidates whose desired course goes more than the tolerance to port of
@@ -545,7 +553,8 @@ class BranchingCourseMpc:
         valid = tree.valid
         if not valid.any():  # cannot happen with the zero sample, but never return nothing
             valid = np.ones_like(valid)
-        cap = self.speed_cap(traj, time_s)
+        u_nom = self.nominal_speed(traj, time_s)
+        cap = self._cap_of(u_nom)
         # a plan that starts above the cap (the cap fell: the nominal's slower last segment) may hold or slow down;
         # measured against the cap alone every candidate was "fast", the cap lapsed and the speed ratcheted up
         fast = tree.u_d.max(axis=1) > max(cap, u_d0) + 1e-9
@@ -581,5 +590,5 @@ class BranchingCourseMpc:
                            switched_speed=bool(tran_u[chosen]), switched_course=bool(tran_chi[chosen]),
                            times_s=tree.times, north_m=tree.north, east_m=tree.east, valid=tree.valid,
                            cost=masked, cost_terms={k2: float(v[chosen]) for k2, v in terms.items()},
-                           speed_cap_mps=cap, nominal_speed_mps=self.nominal_speed(traj, time_s), decided_by=decided,
+                           speed_cap_mps=cap, nominal_speed_mps=u_nom, decided_by=decided,
                            course_filters=tuple(filters))

@@ -84,6 +84,13 @@ class LosGains:
             raise ValueError(f"speed_course must be 'los' or 'vessel', not {self.speed_course!r}")
 
 
+def los_course(chi_path, d_north, d_east, lookahead_m: float):
+    """Eq. 21 before wrapping: the LOS course chi_path + atan(-e / Delta) at the offset (d_north, d_east) from
+    the path particle on a path of course ``chi_path``, e the cross-track error (+ to starboard)."""
+    e = -d_north * np.sin(chi_path) + d_east * np.cos(chi_path)  # cross-track, + to starboard of the path
+    return chi_path + np.arctan(-e / lookahead_m)
+
+
 def los_guidance(traj: DesiredTrajectory, t_s, north_m, east_m, course_rad, gains: LosGains):
     """Desired course (eq. 21) and speed (eq. 23) with the path particle fixed at p_d(t).
 
@@ -104,8 +111,7 @@ def los_guidance(traj: DesiredTrajectory, t_s, north_m, east_m, course_rad, gain
     dn = np.asarray(north_m) - pn
     de = np.asarray(east_m) - pe
     s = dn * np.cos(chi_path) + de * np.sin(chi_path)  # along-track, + ahead of the particle
-    e = -dn * np.sin(chi_path) + de * np.cos(chi_path)  # cross-track, + to starboard of the path
-    chi_los = wrap_pi(chi_path + np.arctan(-e / gains.lookahead_m))
+    chi_los = wrap_pi(los_course(chi_path, dn, de, gains.lookahead_m))
     course = chi_los if gains.speed_course == "los" else np.asarray(course_rad)
     c = np.cos(course - chi_path)
     denom = np.where(np.abs(c) > gains.epsilon, c, gains.epsilon)

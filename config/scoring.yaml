@@ -50,8 +50,10 @@ scoring:
   # level's 600 m ellipse), falling to the full, serious penalty at ahead_serious_m.
   overtaking_clear_m: 600.0
   # Stand-on (Rule 17(a)(i)): course/speed kept within the deadband cost nothing, a change of the full
-  # amount costs everything. The duty to stand on ends (Rule 17(a)(ii), (b)) when the time to the CPA
-  # falls below stand_on_free_t_s or the range below stand_on_free_r_m (2 x Paper I's d_crit 225 m).
+  # amount costs everything. The duty to stand on ends (Rule 17(a)(ii), (b)) when the time to the CPA, as
+  # predicted at that moment from the states then (straight lines, as the stand-on vessel judges it; not
+  # the run's CPA, which her own slowing down moves later), falls below stand_on_free_t_s or the range
+  # below stand_on_free_r_m (2 x Paper I's d_crit 225 m).
   stand_on_course_deadband_deg: 5.0
   stand_on_course_full_deg: 20.0
   stand_on_speed_deadband_frac: 0.1

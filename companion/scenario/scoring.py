@@ -42,7 +42,8 @@ Terms (per target; t_0 the first sample, t_c the time of the actual CPA, the min
   of her is no fault).
 - P_course, P_speed (Rule 17(a)(i)): the largest course / relative speed change from the course and speed
   own ship had when the stand-on duty began (the first risk of collision: the interpreter's entry
-  criterion, see ``risk_of_collision``) until it ends (time to CPA < stand_on_free_t_s or range < stand_on_free_r_m), through the deadband/full
+  criterion, see ``risk_of_collision``) until it ends (the predicted time to CPA, straight lines from the states at that sample, < stand_on_free_t_s,
+  or range < stand_on_free_r_m, or the CPA passed), through the deadband/full
   ramp. In a run with several vessels the duty also ends when own ship must keep out of the way of
   another one (:func:`released_times`): Rule 17(a)(i) is a rule "where one of two vessels" gives way;
   with a head-on, give-way or overtaking duty towards a third vessel at risk of collision the stand-on
@@ -104,7 +105,8 @@ class ScoringConfig:
     stand_on_course_full_deg: float = param(20.0, min=0.1, max=180.0)
     stand_on_speed_deadband_frac: float = param(0.1, min=0.0, max=1.0)
     stand_on_speed_full_frac: float = param(0.3, min=0.01, max=1.0)
-    stand_on_free_t_s: float = param(60.0, min=0.0, doc="stand-on duty ends this long before the CPA")
+    stand_on_free_t_s: float = param(60.0, min=0.0, doc="stand-on duty ends when the predicted time to "
+                                                  "the CPA (straight lines from the states then) is below this")
     stand_on_free_r_m: float = param(450.0, min=0.0, doc="stand-on duty ends at this range (2 x d_crit)")
     w_delay: float = param(0.5, min=0.0, max=1.0)
     w_apparent: float = param(0.5, min=0.0, max=1.0)
@@ -428,7 +430,11 @@ def score_encounter(t_s: np.ndarray, own: np.ndarray, target: np.ndarray, cfg: S
     beta_c = float(relative_bearing(own[kc, 2], dp_n[kc], dp_e[kc]))
     so_course = so_speed = so_until = so_from = None
     if enc in (Encounter.STAND_ON, Encounter.OVERTAKEN):
-        free = (t_c - t <= cfg.stand_on_free_t_s) | (rng <= cfg.stand_on_free_r_m)
+        # the time to the CPA as she sees it at each sample (straight lines from the states then), not the
+        # CPA of the run: slowing down for her moves the run's CPA later, which would lengthen the duty after
+        # the fact (Paper C: released at a predicted 60 s, scored held 7 s longer); after the CPA, free
+        free = ((t_cpa_pred >= 0.0) & (t_cpa_pred <= cfg.stand_on_free_t_s)) | (rng <= cfg.stand_on_free_r_m) \
+            | (t >= t_c)
         if released_s is not None:
             free |= t >= released_s
         # the duty begins with the risk of collision (Rule 17(a)(i) in a crossing "so as to involve risk of

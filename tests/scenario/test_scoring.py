@@ -179,6 +179,20 @@ def test_stand_on_acting_only_when_rule_17b_applies_is_not_penalised_for_it():
     assert r17.penalties["course_kept"] == 0.0 and r17.penalties["port_turn"] == 0.0
 
 
+def test_stand_on_slowing_once_her_predicted_cpa_is_a_minute_away_is_not_penalised():
+    """She does nothing; own ship keeps course and speed until the predicted time to the CPA is 59 s, then slows
+    from 10 to 6 m/s. Slowing moves the run's CPA later, but the duty ended when she judged it (Rule 17(a)(ii)
+    at the predicted 60 s), not a minute before the CPA it made."""
+    speed = np.where(T < 241.0, 10.0, 6.0)
+    north = np.concatenate([[0.0], np.cumsum(speed[:-1] * np.diff(T))])
+    slowing = np.column_stack([north, np.zeros_like(T), np.zeros_like(T), speed])
+    s = score_encounter(T, slowing, sample(crossing_port()), CFG)
+    assert s.encounter is Encounter.STAND_ON and s.measures.t_cpa_s >= 305.0  # the run's CPA, 10 s later
+    assert s.measures.stand_on_until_s == pytest.approx(240.0, abs=1.0)
+    r17 = s.by_rule("17")
+    assert r17.penalties["speed_kept"] == 0.0 and r17.penalties["course_kept"] == 0.0
+
+
 def test_stand_on_turning_to_port_towards_the_give_way_vessel_is_serious():
     tgt = crossing_port()
     s = score_encounter(T, sample(own(Turn(270.0, -60.0, 6.0))), sample(tgt), CFG)

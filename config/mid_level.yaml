@@ -26,6 +26,19 @@ mid_level:
   y0_gw_m: -500.0
   k_so: 3.0               # K_SO (Table 2)
   k_em: 3.0               # K_EM (Table 2)
+  # Not in Paper I (our choice, issue 14): Rule 17(a)(i) as bounds. With only the gain K_SO on the control cost
+  # (eqs. 27-28) the plan still traded speed and course for the route while standing on (Paper I 1: 35 % speed
+  # change, Paper C: 43 %, the demo: a 16 deg port turn back to the route). While own ship stands on (SO, or OT
+  # when overtaken) and has no give-way / head-on / emergency duty, the plan's surge speed and heading are fixed
+  # to those she had when the duty began, up to the stand-on CPA; the route is rejoined after it. A hold that is
+  # infeasible (a static obstacle ahead) is dropped for that run, and said so. false: K_SO only, as the paper.
+  stand_on_hold: true
+  # Not in Paper I (our choice, issue 14): the plan's speed through the water u_r at most max_speed_factor x the
+  # fastest the nominal trajectory needs over the horizon (its ground speed less the current), as the BC-MPC caps
+  # its speed reference (config/bcmpc.yaml), so the BC-MPC can follow the plan. With only V_s (eq. 33) a plan in
+  # Paper I 1 dashed ahead of a give-way vessel at 17.5 m/s on a 10 m/s route; the BC-MPC held 9.7 m/s and
+  # crossed 287 m ahead of her. 0 = V_s only.
+  max_speed_factor: 1.25
   k_xi: [0.1, 1.0, 10.0, 100.0]   # homotopy (Table 2) ...
   k_xi_final_infinite: true       # ... then K_xi = inf (no slack)
   homotopy_exit_xi: 1.0e-6        # a step that needed no slack goes straight to the last step (exact; 0 = off)

@@ -60,6 +60,10 @@ class Duty(IntEnum):
     EMERGENCY = 4  # so close that action by the give-way vessel alone may not do (Rule 17(b)); short-term layer
 
 
+#: own-ship duties that oblige her to manoeuvre: a stand-on duty beside one of them does not hold her (Rule 2(b))
+MANOEUVRE_DUTIES = (Duty.GIVE_WAY, Duty.HEAD_ON, Duty.EMERGENCY)
+
+
 BEARING_SECTORS = ("AHEAD", "STBD_BOW", "STBD_QTR", "ASTERN", "PORT_QTR", "PORT_BOW")
 COURSE_SECTORS = ("SAME", "STBD_1", "STBD_2", "RECIP", "PORT_2", "PORT_1")
 

@@ -38,14 +38,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from companion.colregs.geometry import Duty
+from companion.colregs.geometry import MANOEUVRE_DUTIES, Duty
 from companion.config import param
 from companion.planning.ship_domain import ShipDomain, body_frame, region_size
 from companion.state import Track, VesselState
 
 HOLD, FREE = "hold", "free"
-#: own-ship duties towards another vessel that oblige her to manoeuvre: no stand-on hold beside them
-MANOEUVRE_DUTIES = (Duty.GIVE_WAY, Duty.HEAD_ON, Duty.EMERGENCY)
 
 
 @dataclass(frozen=True)

@@ -199,6 +199,64 @@ def test_stand_on_keeps_course_and_speed(planner):
     assert not res.roles[1].constrained
 
 
+def test_stand_on_off_the_route_holds_course_and_speed_until_the_cpa(planner):
+    """Rule 17(a)(i) with reasons to change: own ship at 10 m/s, 300 m off a route scheduled at 12 m/s (the
+    return is a port turn), stands on for a vessel crossing from port (CPA at 200 s). With the gain K_SO alone
+    (the paper) the plan takes the route's speed at once and drifts to port; with the hold it keeps the course
+    and speed she had to the CPA, then rejoins."""
+    own = dataclasses.replace(OWN, east_m=300.0)
+    tr = Track(1, 0.0, 2000.0, -1700.0, 0.0, 10.0)  # collision course from port, CPA (2000, 300) at 200 s
+    nominal = DesiredTrajectory.from_waypoints([(0, 0), (12000, 0)], 12.0)
+    k_cpa = 20
+    free = _fresh(planner).plan(own, [tr], {1: Situation.SO}, nominal)
+    assert free.ok and free.stand_on == ""
+    assert np.abs(free.plan.sog_mps[:k_cpa + 1] - 10.0).max() > 1.5  # the paper's plan: the route's speed at once
+    assert np.ptp(np.degrees(free.plan.course_rad[:k_cpa + 1])) > 0.5  # and drifting to port
+    held = _fresh(planner).plan(own, [tr], {1: Situation.SO}, nominal, stand_on_until_s=200.0)
+    assert held.ok, held.reason
+    assert held.stand_on == "held to 200 s"
+    assert np.ptp(np.degrees(held.plan.course_rad[:k_cpa + 1])) < 0.5
+    assert np.abs(held.plan.sog_mps[:k_cpa] - 10.0).max() < 0.01 * 10.0  # node k: the speed of step k
+    assert np.abs(held.plan.east_m[k_cpa] - 300.0) < 1.0  # on her line at the CPA
+    assert held.plan.east_m[-1] < 150.0  # and back towards the route after it
+    # a later run of the same duty keeps the course and speed held at its start, not the ones sailed since
+    later = dataclasses.replace(own, time_s=60.0, north_m=600.0, cog_rad=math.radians(3), heading_rad=math.radians(3),
+                                sog_mps=9.0)
+    again = planner.plan(later, [tr], {1: Situation.SO}, nominal, stand_on_until_s=200.0, time_s=60.0)
+    assert again.ok and np.degrees(np.abs(again.plan.course_rad[1:15])).max() < 0.5
+    assert np.abs(again.plan.sog_mps[:14] - held.plan.sog_mps[0]).max() < 0.05
+
+
+def test_plan_no_faster_than_the_short_term_layer_follows(envelope):
+    """1500 m behind a 10 m/s schedule, V_s alone (eq. 33, the paper) lets the plan catch up at 17 m/s; the BC-MPC
+    caps its speed reference at 1.25 x the route's speed, so the plan is capped the same (12.5 m/s here)."""
+    behind = dataclasses.replace(OWN, north_m=-1500.0)
+    paper = MidLevelPlanner(dataclasses.replace(CFG, max_speed_factor=0.0), envelope).plan(behind, [], {}, NOMINAL)
+    assert paper.ok and paper.plan.sog_mps.max() > 15.0
+    capped = MidLevelPlanner(CFG, envelope).plan(behind, [], {}, NOMINAL)
+    assert capped.ok and capped.plan.sog_mps.max() <= 1.25 * 10.0 + 1e-3
+    assert capped.plan.sog_mps.max() > 12.0  # it still catches up as fast as allowed
+
+
+def test_stand_on_hold_only_without_a_duty_to_manoeuvre():
+    """roles.stand_on_until: the hold lasts to the latest stand-on CPA, and not at all beside a give-way, head-on
+    or emergency duty (Rule 2(b)); a vessel overtaking own ship is stood on for too (Rule 13 with 17)."""
+    from companion.colregs.geometry import Duty
+    from companion.planning.mid_level.roles import stand_on_until
+
+    def sit(duty, t_cpa):
+        return type("S", (), {"duty": duty, "t_cpa_s": t_cpa})()
+
+    assert stand_on_until({}, 10.0) is None
+    assert stand_on_until({1: sit(Duty.NONE, 50.0)}, 10.0) is None
+    assert stand_on_until({1: sit(Duty.STAND_ON, 120.0), 2: sit(Duty.STAND_ON, 80.0), 3: sit(Duty.NONE, 9.0)},
+                          10.0) == 130.0
+    assert stand_on_until({1: sit(Duty.STAND_ON, -5.0)}, 10.0) == 10.0
+    assert stand_on_until({1: sit(Duty.STAND_ON, math.inf)}, 10.0) == math.inf
+    for duty in (Duty.GIVE_WAY, Duty.HEAD_ON, Duty.EMERGENCY):
+        assert stand_on_until({1: sit(Duty.STAND_ON, 120.0), 2: sit(duty, 300.0)}, 10.0) is None
+
+
 def test_emergency_obstacle_is_left_to_the_short_term_layer(planner):
     tr = Track(1, 0.0, 1500.0, 0.0, -5.0, 0.0)  # dead ahead; in SF it would be avoided
     res = _fresh(planner).plan(OWN, [tr], {1: Situation.EM}, NOMINAL)
@@ -268,6 +326,20 @@ def test_iteration_cap_returns_the_iterate(envelope):
     assert full.success and full.iterations > 2
     with pytest.raises(ValueError, match="without an iteration cap"):  # the default build has none
         _fresh(MidLevelPlanner(CFG, envelope)).nlp_for(0).solve(inp, math.inf, x0, max_iter=2)
+
+
+def test_start_within_a_static_margin_plans_with_the_margin_she_has(planner):
+    """Own ship 100 m off a rock abeam, inside its 150 m margin (a short-term manoeuvre took her there): the plan keeps
+    her outside the margin she still has (the largest leaving her 5 % outside, 85.7 m here), not an infeasible
+    start until she is out (Paper I); the full margin again once she is clear of it."""
+    rock = EllipticObstacle(0.0, 300.0, 200.0, 200.0)
+    pl = _fresh(planner)
+    assert pl.static_margins(OWN, [rock]) == [pytest.approx(300.0 / 1.05 - 200.0, abs=0.01)]
+    res = pl.plan(OWN, [], {}, NOMINAL, static=[rock])
+    assert res.ok, res.reason
+    assert np.all(h_o(res.plan.north_m[1:], res.plan.east_m[1:], rock.padded(85.0)) <= 1e-6)
+    clear = dataclasses.replace(OWN, east_m=-400.0)
+    assert pl.static_margins(clear, [rock]) == [CFG.static_margin_m]
 
 
 # ---------------------------------------------------------------- failures are reported fallbacks

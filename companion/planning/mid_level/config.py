@@ -78,6 +78,13 @@ class MidLevelConfig:
     y0_gw_m: float = param(-500.0, max=0.0, doc="y_0,GW (Table 2)")
     k_so: float = param(3.0, min=0.0, doc="K_SO (Table 2)")
     k_em: float = param(3.0, min=0.0, doc="K_EM (Table 2)")
+    max_speed_factor: float = param(1.25, min=0.0, doc="the plan's speed through the water at most this x the "
+                                    "fastest the nominal trajectory needs over the horizon: the BC-MPC's speed cap "
+                                    "(bcmpc max_speed_factor), so the plan is one it can follow (our choice; 0 = only "
+                                    "V_s, eq. 33, as the paper)")
+    stand_on_hold: bool = param(True, doc="Rule 17(a)(i) as bounds (our choice): while own ship stands on and has no "
+                                "duty to manoeuvre, the plan keeps the course and speed she had when the duty began "
+                                "until the stand-on CPA; false: only the control-cost gain K_SO (Paper I eq. 27)")
     k_xi: tuple[float, ...] = param((0.1, 1.0, 10.0, 100.0),
                                     doc="finite homotopy slack costs K_xi (Table 2)")
     k_xi_final_infinite: bool = param(True, doc="last homotopy step with K_xi = inf, i.e. no slack (Table 2)")

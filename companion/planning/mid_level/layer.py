@@ -17,7 +17,7 @@ from companion.planning.ellipse import EllipticObstacle
 from companion.planning.guidance import DesiredTrajectory
 from companion.planning.mid_level.config import MidLevelConfig
 from companion.planning.mid_level.planner import MidLevelPlanner, MidLevelResult
-from companion.planning.mid_level.roles import labels_of
+from companion.planning.mid_level.roles import labels_of, stand_on_until
 from companion.state import Track, VesselState
 
 
@@ -56,6 +56,7 @@ class MidLevelLayer:
             res = self.planner.fallback(t, "bad-input", f"COLREGs interpreter: {exc}", nominal)
             self.last = MidLevelStep(res, None)
             return self.last
-        res = self.planner.plan(own, tracks, labels_of(update), nominal, static, current_ned_mps, t)
+        res = self.planner.plan(own, tracks, labels_of(update), nominal, static, current_ned_mps, t,
+                                stand_on_until(update.situations, t))
         self.last = MidLevelStep(res, update)
         return self.last

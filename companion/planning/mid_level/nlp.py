@@ -305,11 +305,18 @@ class MidLevelNlp:
 
     def solve(self, inp: NlpInput, k_xi: float, x0: np.ndarray, lam_x0=None, lam_g0=None,
               dchi_bounds: tuple[np.ndarray, np.ndarray] | None = None,
-              max_iter: int | None = None) -> NlpSolution:
+              max_iter: int | None = None, xr_fixed: np.ndarray | None = None,
+              u_r_max_mps: float = math.inf) -> NlpSolution:
         """One IPOPT solve; K_xi = inf fixes xi to 0 (no slack). With ``max_iter`` IPOPT stops after
         that many iterations and the iterate is returned with status 'User_Requested_Stop' (not a
-        success: for an intermediate homotopy step, whose iterate only warm-starts the next)."""
+        success: for an intermediate homotopy step, whose iterate only warm-starts the next).
+        ``xr_fixed`` (2, N_p): u_r and r of the steps where it is finite are fixed to it (NaN: free);
+        ``u_r_max_mps``: the speed through the water u_r of every step at most this."""
         lbx, ubx = self.lbx0.copy(), self.ubx0.copy()
+        self.unpack_bounds(lbx, ubx)["xr_hi"][0, :] = u_r_max_mps
+        if xr_fixed is not None:
+            view, fix = self.unpack_bounds(lbx, ubx), np.isfinite(xr_fixed)
+            view["xr_lo"][fix] = view["xr_hi"][fix] = xr_fixed[fix]
         if math.isinf(k_xi):
             self.unpack_bounds(lbx, ubx)["xi_hi"][:] = 0.0
             k_xi = 0.0

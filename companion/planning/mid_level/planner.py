@@ -23,6 +23,7 @@ rarely needed now).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -99,6 +100,7 @@ class MidLevelResult:
     rule8_adjusted: bool = False
     rule8_ok: bool = True
     homotopy_steps: int = 0  # homotopy steps solved (5; fewer when a step needed no slack; 1 when skipped: homotopy)
+    stand_on: str = ""  # Rule 17(a)(i) hold: "" none, "held to N s" (course and speed fixed that long), or dropped
 
     @property
     def ok(self) -> bool:
@@ -135,6 +137,7 @@ class MidLevelPlanner:
         self._scales: dict[int, float] = {}  # track id -> ellipse scale < 1 while own ship started inside it
         self._anchor: float | None = None  # course held since the last apparent change (rule8.commanded_anchor)
         self._before: float | None = None  # course before the previous plan's manoeuvre under way at t0
+        self._held: tuple[float, float] | None = None  # heading and u_r held since a stand-on duty began
 
     def reset(self) -> None:
         self.previous = None
@@ -143,6 +146,7 @@ class MidLevelPlanner:
         self._scales = {}
         self._anchor = None
         self._before = None
+        self._held = None
 
     def nlp_for(self, n_obstacles: int, n_static: int | None = None) -> MidLevelNlp:
         """The NLP with the smallest slot buckets holding ``n_obstacles`` moving and ``n_static``
@@ -228,11 +232,38 @@ class MidLevelPlanner:
         self._scales = scales
         return scales
 
-    def _static(self, ellipses: Sequence[EllipticObstacle]):
+    def static_margins(self, own: VesselState, ellipses: Sequence[EllipticObstacle]) -> list[float]:
+        """The margin of each static ellipse: ``static_margin_m``, or (with ``inside_shrink`` > 0, as the high
+        level does for a start within the margin) the largest one that leaves own ship ``inside_shrink``
+        outside it, when she is within the full margin but outside the ellipse itself (a BC-MPC manoeuvre or a
+        quay took her there: Paper I would keep its previous plan until she is out). Own ship inside the
+        ellipse itself keeps the full margin: an infeasible start."""
+        cfg = self.config
+        full, f2 = cfg.static_margin_m, cfg.inside_shrink ** 2
+        out = []
+        for e in ellipses:
+            c, s = math.cos(e.orientation_rad), math.sin(e.orientation_rad)
+            dn, de = own.north_m - e.north_m, own.east_m - e.east_m
+            along, across = dn * c + de * s, -dn * s + de * c
+
+            def q(m, along=along, across=across, e=e):  # normalised radius squared with margin m (eq. 4)
+                return (along / (e.semi_major_m + m)) ** 2 + (across / (e.semi_minor_m + m)) ** 2
+
+            if cfg.inside_shrink <= 0.0 or q(full) >= f2 or q(0.0) <= 1.0:
+                out.append(full)
+                continue
+            target, lo, hi = min(f2, q(0.0)), 0.0, full
+            for _ in range(40):  # q decreases with m: the largest m with q(m) >= target
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if q(mid) >= target else (lo, mid)
+            out.append(lo)
+        return out
+
+    def _static(self, ellipses: Sequence[EllipticObstacle], margins: Sequence[float]):
         cfg = self.config
         sta = np.zeros((cfg.max_static, STATIC_PARAMS))
         sta[:, 2:5] = 1.0
-        padded = [e.padded(cfg.static_margin_m) for e in ellipses]
+        padded = [e.padded(m) for e, m in zip(ellipses, margins, strict=True)]
         for j, e in enumerate(padded[:cfg.max_static]):
             sta[j] = (e.north_m, e.east_m, 1 / e.semi_major_m, 1 / e.semi_minor_m, math.cos(e.orientation_rad),
                       math.sin(e.orientation_rad), 1.0)
@@ -319,10 +350,63 @@ class MidLevelPlanner:
     # ------------------------------------------------------------------ the call
     def plan(self, own: VesselState, tracks: Sequence[Track], labels: Mapping[int, Situation],
              nominal: DesiredTrajectory, static: Sequence[EllipticObstacle] = (),
-             current_ned_mps=(0.0, 0.0), time_s: float | None = None) -> MidLevelResult:
-        """One mid-level run at ``time_s`` (default: own.time_s). See the module docstring."""
-        cfg = self.config
+             current_ned_mps=(0.0, 0.0), time_s: float | None = None,
+             stand_on_until_s: float | None = None) -> MidLevelResult:
+        """One mid-level run at ``time_s`` (default: own.time_s). See the module docstring.
+        ``stand_on_until_s`` (roles.stand_on_until): own ship stands on until then; with ``stand_on_hold`` the
+        plan keeps the course and speed of the duty's start up to it (:meth:`_hold_bounds`)."""
         t0 = float(own.time_s if time_s is None else time_s)
+        if stand_on_until_s is None or not self.config.stand_on_hold:
+            self._held = None
+            return self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, None)
+        res = self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, stand_on_until_s)
+        if res.status != "solver-failed":
+            return res
+        # the held course and speed cannot be kept (a static obstacle ahead): plan freely this run, and say so
+        free = self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, None)
+        return dataclasses.replace(free, stand_on=f"hold dropped ({res.status}: {res.reason})"[:120])
+
+    def speed_cap(self, nominal: DesiredTrajectory, t0: float, current_ned_mps=(0.0, 0.0)) -> float:
+        """The highest speed through the water u_r a plan may ask for: ``max_speed_factor`` x the fastest one
+        the nominal trajectory needs over the horizon (its ground velocity less the current, eq. 17b), as the
+        BC-MPC caps its speed reference (bcmpc.nominal_speed), so the layer below can follow the plan."""
+        if self.config.max_speed_factor <= 0:
+            return math.inf
+        ts = np.asarray(nominal.times_s)
+        dt = np.diff(ts)
+        u_r = np.hypot(np.diff(nominal.north_m) / dt - current_ned_mps[0], np.diff(nominal.east_m) / dt
+                       - current_ned_mps[1])
+        on = (ts[1:] >= t0) & (ts[:-1] <= t0 + self.config.horizon_s)
+        return self.config.max_speed_factor * float(u_r[on].max() if on.any() else u_r[-1])
+
+    def _hold_bounds(self, t0: float, until_s: float, psi0: float, own: VesselState, current) -> np.ndarray:
+        """Rule 17(a)(i) as bounds on x_r (2, N_p; NaN = free): u_r and heading of the duty's start (the
+        previous plan's at the first held run, what the boat was following; else measured), heading rate 0,
+        up to the node at or after ``until_s``; the first step turns back onto the held heading."""
+        n, h = self.config.n_steps, self.config.step_s
+        if self._held is None:
+            plan = self._last_plan
+            if plan is not None and plan.times_s[0] <= t0 <= plan.times_s[-1]:
+                k = min(int((t0 - plan.times_s[0]) // h), n - 1)
+                self._held = (float(np.interp(t0, plan.times_s, plan.heading_rad)), float(plan.u_r_mps[k]))
+            else:
+                vn = own.sog_mps * math.cos(own.cog_rad) - float(current[0])
+                ve = own.sog_mps * math.sin(own.cog_rad) - float(current[1])
+                self._held = (psi0, math.hypot(vn, ve))
+        psi_held, u_held = self._held
+        env = self.envelope
+        u_held = float(np.clip(u_held, env.u_min(0.0), env.u_max(0.0)))
+        k_end = n if not math.isfinite(until_s) else int(np.clip(math.ceil((until_s - t0) / h - 1e-9), 1, n))
+        fixed = np.full((2, n), np.nan)
+        fixed[0, :k_end] = u_held
+        fixed[1, :k_end] = 0.0
+        fixed[1, 0] = float(np.clip(wrap_pi(psi_held - psi0) / h, 0.5 * env.r_min_rps, 0.5 * env.r_max_rps))
+        return fixed
+
+    def _plan(self, own: VesselState, tracks: Sequence[Track], labels: Mapping[int, Situation],
+              nominal: DesiredTrajectory, static: Sequence[EllipticObstacle], current_ned_mps, t0: float,
+              stand_on_until_s: float | None) -> MidLevelResult:
+        cfg = self.config
         roles = roles_from_labels(labels)
         vals = (t0, own.north_m, own.east_m, own.sog_mps, own.cog_rad, *np.asarray(current_ned_mps, dtype=float))
         heading = own.heading_rad if math.isfinite(own.heading_rad) else own.cog_rad
@@ -343,7 +427,8 @@ class MidLevelPlanner:
         mov, used, gain = self._slots(t0, own, tracks, roles)
         nlp = self.nlp_for(len(used), len(static))
         mov = mov[:nlp.m_max]
-        sta, padded = self._static(static)
+        margins = self.static_margins(own, static)
+        sta, padded = self._static(static, margins)
         sta = sta[:nlp.d_max]
         if cfg.inside_shrink > 0.0:
             self._shrink_inside(own, mov, used, roles)
@@ -351,7 +436,7 @@ class MidLevelPlanner:
         for i, e in enumerate(padded):
             if h_o(own.north_m, own.east_m, e, epsilon=cfg.ellipse_epsilon) > 0:
                 return self.fallback(t0, "infeasible-start", f"own ship inside static obstacle {i} "
-                                      f"(with the {cfg.static_margin_m:.0f} m margin)", nominal, roles=roles, t_b_s=t_b)
+                                      f"(with the {margins[i]:.0f} m margin)", nominal, roles=roles, t_b_s=t_b)
         for j, tid in enumerate(used):
             o = mov[j]
             if o[6] and terms.h_ellipse(own.north_m, own.east_m, o[0], o[1], 1 / cfg.moving_semi_major_m,
@@ -360,6 +445,11 @@ class MidLevelPlanner:
                                       roles=roles, t_b_s=t_b)
         inp = NlpInput(eta0, float(own.sog_mps), chi0, np.asarray(current_ned_mps, dtype=float), p_ref, mov, sta,
                        gain)
+        hold = None if stand_on_until_s is None else self._hold_bounds(t0, stand_on_until_s, psi0, own,
+                                                                         current_ned_mps)
+        u_r_max = self.speed_cap(nominal, t0, current_ned_mps)
+        if hold is not None:  # the speed held may be above it (she was faster than the route): it stays feasible
+            u_r_max = max(u_r_max, float(np.nanmax(hold[0])))
         shifted = self._shifted_available(t0)
         x = self._guess(nlp, t0, eta0, p_ref, current_ned_mps, padded)
         labels_used = {tid: roles[tid].label for tid in used}
@@ -377,10 +467,10 @@ class MidLevelPlanner:
         while i < len(steps):
             k_xi, last = steps[i], i == len(steps) - 1
             capped = not last and cfg.solver.max_iter_step < cfg.solver.max_iter
-            if last:  # the Rule-8 decision, on the iterate the last step starts from (rule8.decide)
+            if last and hold is None:  # the Rule-8 decision, on the iterate the last step starts from (rule8.decide)
                 decision = self._decide_rule8(nlp, x, inp, movers)
             sol = nlp.solve(inp, k_xi, x, lam_x, lam_g, max_iter=cfg.solver.max_iter_step if capped else None,
-                            dchi_bounds=decision.bounds if last else None)
+                            dchi_bounds=decision.bounds if last else None, xr_fixed=hold)
             iters.append(sol.iterations)
             stats.append(sol.status)
             total += sol.solve_s
@@ -406,9 +496,18 @@ class MidLevelPlanner:
             return self.fallback(t0, "solver-failed", f"IPOPT: {sol.status}", nominal, roles=roles, t_b_s=t_b,
                                   iterations=tuple(iters), step_status=tuple(stats), solve_s=total)
         plan = self._make_plan(nlp, t0, sol.x, inp)
+        if float(np.max(plan.u_r_mps)) > u_r_max + 1e-6:  # faster than the BC-MPC would follow: again, capped
+            # (a re-solve only then: the bound in every solve cost IPOPT iterations on the common path)
+            sol2 = nlp.solve(inp, math.inf, sol.x, dchi_bounds=None if unbounded else decision.bounds,
+                             xr_fixed=hold, u_r_max_mps=u_r_max)
+            iters.append(sol2.iterations)
+            stats.append(sol2.status)
+            total += sol2.solve_s
+            if sol2.success:
+                sol, plan = sol2, self._make_plan(nlp, t0, sol2.x, inp)
         adjusted = decision.bounds is not None and not unbounded
         rule8_ok = True
-        if cfg.min_course_change_deg > 0:
+        if cfg.min_course_change_deg > 0 and hold is None:  # standing on: no avoiding manoeuvre to check
             # the check of the decision: the solution may close on a vessel the iterate did not, or leave the
             # decided bounds' manoeuvres short; then (rarely) the re-solves of the check
             if not decision.applies:
@@ -419,7 +518,7 @@ class MidLevelPlanner:
             for _ in range(RULE8_SOLVES):
                 if bounds is None:
                     break
-                sol2 = nlp.solve(inp, math.inf, sol.x, dchi_bounds=bounds)
+                sol2 = nlp.solve(inp, math.inf, sol.x, dchi_bounds=bounds, u_r_max_mps=u_r_max)
                 iters.append(sol2.iterations)
                 stats.append(sol2.status)
                 total += sol2.solve_s
@@ -446,7 +545,8 @@ class MidLevelPlanner:
         self._last_plan = plan
         self._last_labels = labels_used
         res = MidLevelResult(t0, OK, "", plan.trajectory(), plan, None, t_b, tuple(iters), tuple(stats), total,
-                             roles, adjusted, rule8_ok, solved)
+                             roles, adjusted, rule8_ok, solved,
+                             "" if hold is None else f"held to {min(stand_on_until_s - t0, 1e9):.0f} s")
         self.previous = res
         return res
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from companion.colregs.geometry import Situation
+from companion.colregs.geometry import MANOEUVRE_DUTIES, Duty, Situation
 
 
 @dataclass(frozen=True)
@@ -47,3 +47,15 @@ def roles_from_labels(labels: Mapping[int, Situation]) -> dict[int, ObstacleRole
 def labels_of(update) -> dict[int, Situation]:
     """Labels from a ColregsInterpreter.update() result (the interpreter's API today)."""
     return {tid: s.label for tid, s in update.situations.items()}
+
+
+def stand_on_until(situations: Mapping, time_s: float) -> float | None:
+    """Rule 17(a)(i) for the mid level: while own ship stands on (SO, or OT when she is overtaken) and has no
+    duty to manoeuvre for anyone else, she keeps her course and speed until the latest stand-on CPA
+    (``time_s`` + the largest t_CPA; inf when one never comes). None: nothing to stand on for, or a
+    give-way / head-on / emergency duty beside it (that duty comes first, as in the short-term layer's gate).
+    ``situations``: track id -> TrackSituation of the interpreter at ``time_s``."""
+    duties = [s.duty for s in situations.values()]
+    if Duty.STAND_ON not in duties or any(d in MANOEUVRE_DUTIES for d in duties):
+        return None
+    return time_s + max(max(s.t_cpa_s, 0.0) for s in situations.values() if s.duty is Duty.STAND_ON)

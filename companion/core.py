@@ -532,7 +532,7 @@ class AutonomyCore:
             failure = f"mid level failed: {out.error}"
         else:
             res = out.step.result
-            failure = None if res.ok else f"mid level {res.status}: {res.reason}; {res.fallback}"
+            failure = None if res.ok else f"mid level {res.status}: {res.reason}; {res.fallback or 'its plan followed'}"
             self._trajectory = res.trajectory  # a new plan, the previous one, or the nominal trajectory
         if failure != self._mid_failure:  # each new failure once, and the recovery
             if failure is not None:

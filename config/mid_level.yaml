@@ -33,6 +33,11 @@ mid_level:
   # to those she had when the duty began, up to the stand-on CPA; the route is rejoined after it. A hold that is
   # infeasible (a static obstacle ahead) is dropped for that run, and said so. false: K_SO only, as the paper.
   stand_on_hold: true
+  # Not in Paper I (our choice, issue 12): when the last homotopy step (K_xi = inf) has no solution, i.e. no path
+  # clear of every moving ellipse (two give-way vessels and an island in Paper I 1), the last step that solved
+  # (K_xi = 100, the least slack it buys) is followed, reported as status "soft", instead of the previous plan,
+  # which was made for the situation a minute before. false: keep the previous plan.
+  soft_plan: true
   # Not in Paper I (our choice, issue 14): the plan's speed through the water u_r at most max_speed_factor x the
   # fastest the nominal trajectory needs over the horizon (its ground speed less the current), as the BC-MPC caps
   # its speed reference (config/bcmpc.yaml), so the BC-MPC can follow the plan. With only V_s (eq. 33) a plan in

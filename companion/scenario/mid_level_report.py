@@ -124,8 +124,8 @@ def plot_mid(log: RunLog, path: Path, marks_s=None) -> None:
     names = {i + 1: spec.name for i, spec in enumerate(sc.traffic)}
     for r in log.mid:
         for tid, role in r.result.roles.items():
-            lab = role.label.name
-            axl.plot(r.time_s, tid, "s", color=LABEL_COLORS[lab], ms=6)
+            row = r.vessel_of_track.get(tid, tid - 1) + 1  # the vessel the track is (sensed tracks: other ids)
+            axl.plot(r.time_s, row, "s", color=LABEL_COLORS[role.label.name], ms=6)
     for lab, col in LABEL_COLORS.items():
         axl.plot([], [], "s", color=col, label=lab)
     axl.set_yticks(list(names), [names[k] for k in names])

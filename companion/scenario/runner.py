@@ -59,6 +59,7 @@ class MidRecord:
     time_s: float
     result: object  # companion.planning.mid_level.MidLevelResult
     compute_s: float
+    vessel_of_track: dict = field(default_factory=dict)  # track id -> index of the scenario vessel it is (nearest)
 
 
 @dataclass
@@ -230,7 +231,7 @@ def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None =
     core.plan_listeners.append(on_plan)
     core.track_listeners.append(on_tracks)
     core.mid_listeners.append(lambda out: out.step is not None and log.mid.append(
-        MidRecord(out.time_s, out.step.result, out.compute_s)))
+        MidRecord(out.time_s, out.step.result, out.compute_s, _vessel_of_track(truths, core.tracks))))
     if prepare is not None:
         prepare(core)
     show = sys.stderr.isatty() if progress is None else progress
@@ -288,6 +289,16 @@ def run(sc: Scenario, *, keep_candidates_every: int = 0, progress: bool | None =
     log.wall_s = time.perf_counter() - wall0
     log.task_stats = sch.stats()
     return log
+
+
+def _vessel_of_track(vessels, tracks: tuple[Track, ...], gate_m: float = 100.0) -> dict[int, int]:
+    """Track id -> index of the vessel nearest it (within ``gate_m``): which vessel a sensed track is."""
+    out = {}
+    for trk in tracks:
+        d = [math.hypot(v.north_m - trk.north_m, v.east_m - trk.east_m) for v in vessels]
+        if d and min(d) <= gate_m:
+            out[trk.track_id] = int(np.argmin(d))
+    return out
 
 
 def _label_of_vessel(vessel, tracks: tuple[Track, ...], update, gate_m: float = 100.0) -> str:

@@ -343,6 +343,20 @@ def test_start_within_a_static_margin_plans_with_the_margin_she_has(planner):
 
 
 # ---------------------------------------------------------------- failures are reported fallbacks
+def test_no_path_clear_of_an_ellipse_follows_the_least_slack_plan_and_says_so(envelope):
+    """A vessel 700 m dead ahead closing at 20 m/s: her 600 m ellipse cannot be escaped, so K_xi = inf has no
+    solution. The last homotopy step that solved (K_xi = 100, slack) is the plan, made now and reported as
+    soft, naming the vessel; with soft_plan off the paper's fallback (previous plan, here the nominal)."""
+    tr = Track(1, 0.0, 700.0, 0.0, -10.0, 0.0)
+    res = MidLevelPlanner(CFG, envelope).plan(OWN, [tr], {1: Situation.SF}, NOMINAL)
+    assert res.status == "soft" and not res.ok and res.fallback is None
+    assert "track 1" in res.reason and "K_xi = 100" in res.reason and res.step_status[-1] != "Solve_Succeeded"
+    assert res.plan is not None and res.plan.times_s[0] == 0.0 and res.trajectory is not NOMINAL
+    paper = MidLevelPlanner(dataclasses.replace(CFG, soft_plan=False), envelope).plan(OWN, [tr], {1: Situation.SF},
+                                                                                     NOMINAL)
+    assert paper.status == "solver-failed" and paper.trajectory is NOMINAL
+
+
 def test_start_inside_an_ellipse_keeps_the_previous_plan(planner):
     pl = _fresh(planner)
     rock = EllipticObstacle(40.0, 0.0, 100.0, 100.0)

@@ -82,6 +82,9 @@ class MidLevelConfig:
                                     "fastest the nominal trajectory needs over the horizon: the BC-MPC's speed cap "
                                     "(bcmpc max_speed_factor), so the plan is one it can follow (our choice; 0 = only "
                                     "V_s, eq. 33, as the paper)")
+    soft_plan: bool = param(True, doc="K_xi = inf infeasible (no path clear of every moving ellipse): follow the "
+                            "last homotopy step's plan with slack (status soft) instead of the previous plan (our "
+                            "choice; false: Paper I's keep-the-previous-plan)")
     stand_on_hold: bool = param(True, doc="Rule 17(a)(i) as bounds (our choice): while own ship stands on and has no "
                                 "duty to manoeuvre, the plan keeps the course and speed she had when the duty began "
                                 "until the stand-on CPA; false: only the control-cost gain K_SO (Paper I eq. 27)")

@@ -55,7 +55,8 @@ from companion.state import Track, VesselState
 RULE8_SOLVES = 3
 
 OK = "ok"
-STATUSES = (OK, "bad-input", "infeasible-start", "solver-failed", "timeout")
+SOFT = "soft"  # no plan clear of every moving ellipse: the last homotopy step with slack (Sec. 4.5) is followed
+STATUSES = (OK, SOFT, "bad-input", "infeasible-start", "solver-failed", "timeout")
 
 
 @dataclass(frozen=True)
@@ -360,7 +361,7 @@ class MidLevelPlanner:
             self._held = None
             return self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, None)
         res = self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, stand_on_until_s)
-        if res.status != "solver-failed":
+        if res.status not in ("solver-failed", SOFT):
             return res
         # the held course and speed cannot be kept (a static obstacle ahead): plan freely this run, and say so
         free = self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, None)
@@ -463,6 +464,7 @@ class MidLevelPlanner:
                   for tr in tracks if tr.track_id in roles]
         decision = Rule8Decision(False)
         solved, unbounded = 0, False  # homotopy steps solved; the last one solved again without the Rule-8 bounds
+        soft = None  # the last solved step with slack (finite K_xi): the plan when K_xi = inf has none
         i = 0
         while i < len(steps):
             k_xi, last = steps[i], i == len(steps) - 1
@@ -484,6 +486,8 @@ class MidLevelPlanner:
                 unbounded = True
             if np.all(np.isfinite(sol.x)):  # a diverged intermediate iterate does not replace the guess
                 x, lam_x, lam_g = sol.x, sol.lam_x, sol.lam_g
+            if not last and sol.success:
+                soft = (sol, k_xi)
             if total > cfg.solver.timeout_s or sol.status == "Maximum_WallTime_Exceeded":
                 return self.fallback(t0, "timeout", f"over the {cfg.solver.timeout_s:.3f} s budget after "
                                       f"{len(iters)} homotopy steps ({total:.3f} s)", nominal, roles=roles,
@@ -492,6 +496,9 @@ class MidLevelPlanner:
             # so the steps up to the last (K_xi = inf, and the Rule-8 bounds) would solve the same problem again
             i = len(steps) - 1 if not last and sol.success and self._slack_free(nlp, sol.x) else i + 1
         assert sol is not None
+        if not sol.success and soft is not None and cfg.soft_plan:
+            return self._soft_result(nlp, t0, inp, soft, sol.status, used, t_b, roles, tuple(iters), tuple(stats),
+                                     total, solved, labels_used)
         if not sol.success:
             return self.fallback(t0, "solver-failed", f"IPOPT: {sol.status}", nominal, roles=roles, t_b_s=t_b,
                                   iterations=tuple(iters), step_status=tuple(stats), solve_s=total)
@@ -547,6 +554,25 @@ class MidLevelPlanner:
         res = MidLevelResult(t0, OK, "", plan.trajectory(), plan, None, t_b, tuple(iters), tuple(stats), total,
                              roles, adjusted, rule8_ok, solved,
                              "" if hold is None else f"held to {min(stand_on_until_s - t0, 1e9):.0f} s")
+        self.previous = res
+        return res
+
+    def _soft_result(self, nlp: MidLevelNlp, t0: float, inp: NlpInput, soft, why: str, used: list, t_b: float,
+                     roles, iters: tuple, stats: tuple, total: float, solved: int, labels_used: dict) -> MidLevelResult:
+        """K_xi = inf has no solution (no path clear of every moving ellipse, eq. 31): the last homotopy step
+        that solved, whose slack xi (eq. 32) is the least violation its K_xi buys, is the plan. It was made for
+        this situation, unlike the previous plan, and the BC-MPC keeps the boat out of collision (Paper I:
+        the short-term layer's job at close range). Reported as status ``soft``, with the worst slack."""
+        sol, k_xi = soft
+        plan = self._make_plan(nlp, t0, sol.x, inp)
+        xi = nlp.split(sol.x)["xi"]
+        worst = int(np.argmax(xi.max(axis=1))) if xi.size else 0
+        tid = used[worst] if worst < len(used) else None
+        reason = (f"no plan clear of every vessel's ellipse (K_xi = inf: IPOPT {why}); the K_xi = {k_xi:g} plan, "
+                  f"slack up to {float(xi.max()) if xi.size else 0.0:.2f} on track {tid}")
+        self._last_plan, self._last_labels = plan, labels_used
+        res = MidLevelResult(t0, SOFT, reason, plan.trajectory(), plan, None, t_b, iters, stats, total, roles,
+                             False, True, solved)
         self.previous = res
         return res
 

@@ -43,8 +43,8 @@ traffic:
   - {time_s: 170, course_deg: -30}
 - name: O2
   colregs: crossing-starboard
-  north_m: 1546.9
-  east_m: 3013.3
+  north_m: 1576.9
+  east_m: 3065.3
   course_deg: 60
   speed_mps: 4
   length_m: 15

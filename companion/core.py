@@ -329,6 +329,8 @@ class AutonomyCore:
         self.static_ellipses: tuple = ()  # the chart as ellipses for the mid level (it adds its own margin)
         self._nominal: DesiredTrajectory | None = None  # the high-level plan or the legs: the mid level's input
         self._mid_failure: str | None = None
+        # label-triggered mid-level runs (mid_level.yaml replan_on_label): when the next run is due, the last one
+        self._mid_due_s, self._mid_last_s = -math.inf, -math.inf
         self.mid_listeners: list[Callable[[MidLevelOutcome], None]] = []
         self._mission: Mission | None = None
         self._trajectory: DesiredTrajectory | None = None
@@ -366,9 +368,11 @@ class AutonomyCore:
             scheduler.add("highlevel", 1.0, self.high_level_task, slow=True, on_demand=True,
                           deadline_s=self.high_cfg.max_cpu_time_s * 4 + 30.0, on_result=self.on_high_level,
                           offset_s=offsets.high_level_s)
-        if self.mid is not None:
-            scheduler.add("midlevel", self.mid.config.period_s, self.mid_level_task, slow=True,
-                          on_result=self.on_mid_level, offset_s=offsets.mid_level_s)
+        if self.mid is not None:  # replan_on_label: polled at the interpreter's period, run when due (mid_level_task)
+            mc = self.mid.config
+            poll = min(self.cfg.tracks_period_s, mc.period_s) if mc.replan_on_label else mc.period_s
+            scheduler.add("midlevel", poll, self.mid_level_task, slow=True, deadline_s=mc.period_s,
+                          on_demand=mc.replan_on_label, on_result=self.on_mid_level, offset_s=offsets.mid_level_s)
         scheduler.add(self.task_name, self.period_s, self.short_term_task, slow=True,
                       on_result=self.on_short_term, offset_s=offsets.short_term_s)
 
@@ -510,6 +514,10 @@ class AutonomyCore:
         nominal, own, tracks = self._nominal, self._own, self._tracks
         if not self.engaged or nominal is None or own is None or self._mode == "done":
             return None
+        if self.mid.config.replan_on_label:  # polled: run every period_s, or earlier when a label asks (tracks_task)
+            if release < self._mid_due_s - 1e-9:
+                return None
+            self._mid_due_s, self._mid_last_s = release + self.mid.config.period_s, release
         t0 = time.perf_counter()
         try:
             step = self.mid.step(at_time(own, release), tracks, nominal, self.static_ellipses, self.current_ne,
@@ -574,6 +582,7 @@ class AutonomyCore:
             tracks = self.tracker.tracks(now, retrodiction=self.retrodiction)
         self._tracks = tracks
         update = self.colregs.update(at_time(own, now), tracks)
+        self._mid_replan_on_label(update, now)
         # label and stand-on phase texts to the operator: a budget per report interval, give-way / emergency
         # first, the rest counted and summed up once per interval (a flood of targets must not flood the GCS)
         window = self.intake.cfg.report_interval_s
@@ -598,6 +607,21 @@ class AutonomyCore:
             self._labels_untold, self._labels_summed_s = 0, now
         for listener in self.track_listeners:
             listener(tracks, update, now)
+
+    def _mid_replan_on_label(self, update: ColregsUpdate, now: float) -> None:
+        """mid_level.yaml replan_on_label: a label asking own ship to act (give way, head-on, overtaking) that the
+        mid level's last plan did not have brings its next run forward to now (at least replan_min_interval_s
+        after the last run), instead of waiting up to period_s (Paper I: 60 s) while the BC-MPC acts alone."""
+        mid = self.mid
+        if mid is None or not mid.config.replan_on_label or not self.engaged:
+            return
+        reason = mid.label_news(update)
+        if reason is None:
+            return
+        at = max(now, self._mid_last_s + mid.config.replan_min_interval_s)
+        if at < self._mid_due_s - 1e-9:
+            self._mid_due_s = at
+            self._status(reporting.INFO, f"mid level: re-plan at {at:.0f} s, {reason}"[:150], now)
 
     def _rule17_phases(self, update: ColregsUpdate, own: VesselState, tracks, now: float) -> list[tuple[int, str]]:
         """Rule 17(a)(i): the short-term layer plans without a vessel own ship stands on for until (a)(ii) or (b)

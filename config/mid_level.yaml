@@ -5,6 +5,13 @@ mid_level:
   step_s: 10.0            # h (Table 2)
   n_steps: 36             # N_p (Table 2)
   period_s: 60.0          # re-plan every 60 s, six steps executed (Sec. 6.1)
+  # Our addition (not Paper I): also re-plan at once when the 1 Hz interpreter gives a track a label that asks
+  # own ship to manoeuvre (GW or HO; not OT, docs/results.md) which the last plan did not have, at least
+  # replan_min_interval_s after the last run; otherwise the 60 s cadence is unchanged. Why: a vessel first seen
+  # (or turning into a duty) just after a run waits up to 60 s for the mid level while the BC-MPC acts alone
+  # and late (Paper D with the full stack: 102 m, docs/results.md).
+  replan_on_label: true
+  replan_min_interval_s: 10.0
   k_p: 0.02               # K_p (Table 2)
   sigma: 1.0              # Huber threshold (Table 2)
   k_u_dot: 0.3            # K_U-dot (Table 2)

@@ -11,6 +11,7 @@ import math
 from collections.abc import Sequence
 
 from companion.colregs.config import ColregsConfig
+from companion.colregs.geometry import Situation
 from companion.colregs.interpreter import ColregsInterpreter, ColregsUpdate
 from companion.model.steady_state import SteadyStateEnvelope
 from companion.planning.ellipse import EllipticObstacle
@@ -40,6 +41,24 @@ class MidLevelLayer:
 
     def due(self, time_s: float) -> bool:
         return time_s >= self.next_run_s - 1e-9
+
+    def label_news(self, update: ColregsUpdate) -> str | None:
+        """Why the plan is out of date, or None: ``update`` (another interpreter's, e.g. the core's 1 Hz one)
+        gives a track GW or HO, a label that asks own ship to manoeuvre now (V_GW / V_HO, eqs. 24, 26), which
+        the last run did not plan with (its own label for the track differed, or it did not know the track).
+        Not OT: an overtaking develops slowly ("a smaller danger", Paper I Sec. 4.2.2), and a vessel ahead
+        turning across the bow is OT for the 1 Hz interpreter half-way through her turn (docs/colregs.md);
+        re-planning then would make the mid level's machine latch OT too, where at the 60 s instant the
+        paper's machine gives GW or EM (Paper I scenario 3)."""
+        before = self.last.colregs.situations if self.last is not None and self.last.colregs is not None else {}
+        for ev in update.events:
+            s = ev.situation
+            if s is None or s.label not in (Situation.GW, Situation.HO):
+                continue
+            prev = before.get(ev.track_id)
+            if prev is None or prev.label is not s.label:
+                return f"track {ev.track_id} {s.name}"
+        return None
 
     def trajectory(self, nominal: DesiredTrajectory) -> DesiredTrajectory:
         """What the short-term layer follows now: the last run's trajectory, or the nominal one."""

@@ -40,6 +40,8 @@ def test_mid_level_labels_give_way_then_emergency_straight_from_safe(scn3):
     log, _ = scn3
     runs = {round(m.time_s): m.result for m in log.mid}
     assert all(r.ok for r in runs.values())
+    # no GW / HO label from the 1 Hz interpreter the plan lacked (replan_on_label): Paper I's 60 s cadence
+    assert sorted(runs) == list(range(0, 601, 60))
     o1 = [runs[t].roles[O1].label.name for t in sorted(runs)]
     o2 = [runs[t].roles[O2].label.name for t in sorted(runs)]
     assert _squeeze(o1) == ["SF", "GW", "SF"], o1  # Fig. 11B: O1 give-way, handled by the mid level

@@ -43,22 +43,8 @@ class MidLevelLayer:
         return time_s >= self.next_run_s - 1e-9
 
     def label_news(self, update: ColregsUpdate) -> str | None:
-        """Why the plan is out of date, or None: ``update`` (another interpreter's, e.g. the core's 1 Hz one)
-        gives a track GW or HO, a label that asks own ship to manoeuvre now (V_GW / V_HO, eqs. 24, 26), which
-        the last run did not plan with (its own label for the track differed, or it did not know the track).
-        Not OT: an overtaking develops slowly ("a smaller danger", Paper I Sec. 4.2.2), and a vessel ahead
-        turning across the bow is OT for the 1 Hz interpreter half-way through her turn (docs/colregs.md);
-        re-planning then would make the mid level's machine latch OT too, where at the 60 s instant the
-        paper's machine gives GW or EM (Paper I scenario 3)."""
-        before = self.last.colregs.situations if self.last is not None and self.last.colregs is not None else {}
-        for ev in update.events:
-            s = ev.situation
-            if s is None or s.label not in (Situation.GW, Situation.HO):
-                continue
-            prev = before.get(ev.track_id)
-            if prev is None or prev.label is not s.label:
-                return f"track {ev.track_id} {s.name}"
-        return None
+        """:func:`label_news` against this layer's last run."""
+        return label_news(update, self.last.colregs if self.last is not None else None)
 
     def trajectory(self, nominal: DesiredTrajectory) -> DesiredTrajectory:
         """What the short-term layer follows now: the last run's trajectory, or the nominal one."""
@@ -78,3 +64,22 @@ class MidLevelLayer:
         res = self.planner.plan(own, tracks, labels_of(update), nominal, static, current_ned_mps, t)
         self.last = MidLevelStep(res, update)
         return self.last
+
+
+def label_news(update: ColregsUpdate, planned: ColregsUpdate | None) -> str | None:
+    """Why a plan made with the labels ``planned`` is out of date, or None: ``update`` (another interpreter's,
+    e.g. the core's 1 Hz one) gives a track GW or HO, a label that asks own ship to manoeuvre now (V_GW / V_HO,
+    Paper I eqs. 24, 26), which the plan did not have (its label for the track differed, or it had no track).
+    Not OT: an overtaking develops slowly ("a smaller danger", Paper I Sec. 4.2.2), and a vessel ahead turning
+    across the bow is OT for the 1 Hz interpreter half-way through her turn (docs/colregs.md); re-planning then
+    would make the mid level's machine latch OT too, where at the 60 s instant the paper's machine gives GW or
+    EM (Paper I scenario 3)."""
+    before = planned.situations if planned is not None else {}
+    for ev in update.events:
+        s = ev.situation
+        if s is None or s.label not in (Situation.GW, Situation.HO):
+            continue
+        prev = before.get(ev.track_id)
+        if prev is None or prev.label is not s.label:
+            return f"track {ev.track_id} {s.name}"
+    return None

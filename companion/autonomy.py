@@ -347,8 +347,8 @@ class AutonomyPipeline:
         core = self.core
         if name == "short_term":
             return core.period_s
-        if name == "mid_level":
-            return core.mid.config.period_s
+        if name == "mid_level":  # polled at the tracks period with mid_level.yaml replan_on_label
+            return core.mid_poll_s or core.mid.config.period_s
         return 1.0  # the high level's on-demand polling period (core.schedule)
 
     def _on_mission(self, parsed) -> None:

@@ -331,6 +331,7 @@ class AutonomyCore:
         self._mid_failure: str | None = None
         # label-triggered mid-level runs (mid_level.yaml replan_on_label): when the next run is due, the last one
         self._mid_due_s, self._mid_last_s = -math.inf, -math.inf
+        self.mid_poll_s: float | None = None  # the mid-level task's release period (core.schedule)
         self.mid_listeners: list[Callable[[MidLevelOutcome], None]] = []
         self._mission: Mission | None = None
         self._trajectory: DesiredTrajectory | None = None
@@ -370,7 +371,7 @@ class AutonomyCore:
                           offset_s=offsets.high_level_s)
         if self.mid is not None:  # replan_on_label: polled at the interpreter's period, run when due (mid_level_task)
             mc = self.mid.config
-            poll = min(self.cfg.tracks_period_s, mc.period_s) if mc.replan_on_label else mc.period_s
+            poll = self.mid_poll_s = min(self.cfg.tracks_period_s, mc.period_s) if mc.replan_on_label else mc.period_s
             scheduler.add("midlevel", poll, self.mid_level_task, slow=True, deadline_s=mc.period_s,
                           on_demand=mc.replan_on_label, on_result=self.on_mid_level, offset_s=offsets.mid_level_s)
         scheduler.add(self.task_name, self.period_s, self.short_term_task, slow=True,

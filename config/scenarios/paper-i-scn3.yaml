@@ -8,6 +8,13 @@
 # interpreter at the mid level's 60 s instants so the labels are the paper's (O1 SF-GW-SF, O2 SF-EM-SF).
 # Getting O2 from SF to EM within one 60 s interval needs a sharp turn (150 deg to port) and a speed-up
 # (4 -> 8 m/s); a 90 deg turn at 4 m/s is labelled GW (or OT before the turn) instead.
+# O2 starts 60 m further ahead than first chosen ([1546.9, 3013.3]): own ship sails 7.84 m/s over ground, and
+# O2's t_CPA fell below 270 s at 422 s, 3 s before her turn, so the core's 1 Hz interpreter labelled her OT
+# while still parallel (the paper: both SF until they turn); now t_CPA is about 285 s at the turn.
+# The paper runs the state machine only at the mid level's 60 s instants (thesis line 4267): the labels above
+# are the mid level's (O1 GW at 180-300 s, O2 EM at 480-540 s, tests/scenario/test_paper_i_emergency.py). The
+# core's 1 Hz interpreter (operator texts, short-term layer) sees each turn half-way, own ship still more than
+# 22.5 deg abaft the turning vessel's beam, and labels both OT (docs/colregs.md, "Note on EM").
 # Table 3 lists a static obstacle at 1123.8 m for this scenario although the text names none: ours is an
 # ellipse 1400 m to port of the route's midpoint (about 1150 m from the route to its outline).
 name: paper-i-scn3

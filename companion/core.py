@@ -371,9 +371,10 @@ class AutonomyCore:
                           offset_s=offsets.high_level_s)
         if self.mid is not None:  # replan_on_label: polled at the interpreter's period, run when due (mid_level_task)
             mc = self.mid.config
-            poll = self.mid_poll_s = min(self.cfg.tracks_period_s, mc.period_s) if mc.replan_on_label else mc.period_s
+            polled = mc.replan_on_label != "fixed"
+            poll = self.mid_poll_s = min(self.cfg.tracks_period_s, mc.period_s) if polled else mc.period_s
             scheduler.add("midlevel", poll, self.mid_level_task, slow=True, deadline_s=mc.period_s,
-                          on_demand=mc.replan_on_label, on_result=self.on_mid_level, offset_s=offsets.mid_level_s)
+                          on_demand=polled, on_result=self.on_mid_level, offset_s=offsets.mid_level_s)
         scheduler.add(self.task_name, self.period_s, self.short_term_task, slow=True,
                       on_result=self.on_short_term, offset_s=offsets.short_term_s)
 
@@ -515,7 +516,7 @@ class AutonomyCore:
         nominal, own, tracks = self._nominal, self._own, self._tracks
         if not self.engaged or nominal is None or own is None or self._mode == "done":
             return None
-        if self.mid.config.replan_on_label:  # polled: run every period_s, or earlier when a label asks (tracks_task)
+        if self.mid.config.replan_on_label != "fixed":  # polled: run every period_s, or earlier when a label asks (tracks_task)
             if release < self._mid_due_s - 1e-9:
                 return None
             self._mid_due_s, self._mid_last_s = release + self.mid.config.period_s, release
@@ -610,11 +611,11 @@ class AutonomyCore:
             listener(tracks, update, now)
 
     def _mid_replan_on_label(self, update: ColregsUpdate, now: float) -> None:
-        """mid_level.yaml replan_on_label: a label asking own ship to act (give way, head-on, overtaking) that the
-        mid level's last plan did not have brings its next run forward to now (at least replan_min_interval_s
-        after the last run), instead of waiting up to period_s (Paper I: 60 s) while the BC-MPC acts alone."""
+        """mid_level.yaml replan_on_label: a GW or HO label the mid level's last plan did not have (new-track: for a
+        track it did not know) brings its next run forward to now (at least replan_min_interval_s after the last
+        run), instead of waiting up to period_s (Paper I: 60 s) while the BC-MPC acts alone."""
         mid = self.mid
-        if mid is None or not mid.config.replan_on_label or not self.engaged:
+        if mid is None or not self.engaged:
             return
         reason = mid.label_news(update)
         if reason is None:

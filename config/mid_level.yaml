@@ -5,12 +5,17 @@ mid_level:
   step_s: 10.0            # h (Table 2)
   n_steps: 36             # N_p (Table 2)
   period_s: 60.0          # re-plan every 60 s, six steps executed (Sec. 6.1)
-  # Our addition (not Paper I): also re-plan at once when the 1 Hz interpreter gives a track a label that asks
-  # own ship to manoeuvre (GW or HO; not OT, docs/results.md) which the last plan did not have, at least
-  # replan_min_interval_s after the last run; otherwise the 60 s cadence is unchanged. Why: a vessel first seen
-  # (or turning into a duty) just after a run waits up to 60 s for the mid level while the BC-MPC acts alone
-  # and late (Paper D with the full stack: 102 m, docs/results.md).
-  replan_on_label: true
+  # Our addition (not Paper I): also re-plan at once when the 1 Hz interpreter gives a track GW or HO (a label
+  # that asks own ship to manoeuvre; not OT, docs/results.md) which the last plan did not have, at least
+  # replan_min_interval_s after the last run; otherwise the 60 s cadence is unchanged.
+  #   new-track: only for a track the last plan did not know (detected since). Why: a vessel first seen just
+  #     after a run waits up to 60 s for the mid level while the BC-MPC acts alone and late (Paper D with the
+  #     full stack: 102 m, inside the paper's 225 m; with new-track 303 m).
+  #   any: also a known track whose label changed. Not the default: it widens most passes but on F sim. 2 / 3
+  #     the earlier, wider give-way ends in 43-47 deg port turns back to the route near the stand-on / extra
+  #     vessel (scores 1.00 -> 0.00, one serious; docs/results.md).
+  #   fixed: Paper I's cadence only.
+  replan_on_label: new-track
   replan_min_interval_s: 10.0
   k_p: 0.02               # K_p (Table 2)
   sigma: 1.0              # Huber threshold (Table 2)

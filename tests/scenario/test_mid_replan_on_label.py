@@ -1,5 +1,6 @@
 """mid_level.yaml ``replan_on_label``: a GW / HO label from the core's 1 Hz interpreter that the mid level's last
-plan did not have brings its next run forward; otherwise it keeps Paper I's 60 s cadence.
+plan did not have (default new-track: for a vessel the plan did not know) brings its next run forward;
+otherwise it keeps Paper I's 60 s cadence.
 
 Paper D's radar head-on with the full stack (the BC-MPC below the mid level), lock-step, 150 s (the CPA is near
 110 s), with and without the option: about 10 s of CPU each.
@@ -37,14 +38,14 @@ def without_option(tmp_path_factory):
     shutil.copytree(CONFIG_DIR, cfg)
     path = cfg / "mid_level.yaml"
     data = yaml.safe_load(path.read_text())
-    data["mid_level"]["replan_on_label"] = False
+    data["mid_level"]["replan_on_label"] = "fixed"
     path.write_text(yaml.safe_dump(data))
     return _paper_d(cfg)
 
 
 @pytest.mark.slow
 def test_head_on_label_replans_at_once_and_keeps_outside_225_m(without_option):
-    assert load_mid_level_config(CONFIG_DIR / "mid_level.yaml").replan_on_label  # the shipped default
+    assert load_mid_level_config(CONFIG_DIR / "mid_level.yaml").replan_on_label == "new-track"  # the default
     log, m = _paper_d(CONFIG_DIR)
     first_ho = min(e["t"] for e in m["colregs_labels"] if e["label"] == "HO")
     runs = [r.time_s for r in log.mid]
@@ -76,6 +77,8 @@ def test_label_news_gw_or_ho_the_last_plan_did_not_have():
     news = core.update(_own(40.0), [near])
     assert label_news(news, planned) == "track 1 HEAD-ON"
     assert label_news(news, None) == "track 1 HEAD-ON"  # no plan yet, or the plan did not know her
+    assert label_news(news, planned, new_tracks_only=True) is None  # a label change of a vessel the plan knew
+    assert label_news(news, None, new_tracks_only=True) == "track 1 HEAD-ON"  # a vessel new to the plan
     # the plan already had HO for her: nothing new
     assert label_news(news, mid.update(_own(40.0), [near])) is None
     # an overtaking does not trigger (a slow encounter; a turning vessel is OT half-way through her turn)

@@ -54,9 +54,11 @@ class MidLevelConfig:
     n_steps: int = param(36, min=2, max=200, doc="N_p, prediction steps (Table 2)")
     period_s: float = param(60.0, min=1.0, max=3600.0,
                             doc="run every period; six 10 s steps executed (Paper I Sec. 6.1)")
-    replan_on_label: bool = param(
-        False, doc="also run at once when the interpreter gives a track a label that asks own ship to act (give "
-                   "way GW, head-on HO) that it did not have at the last run (our addition; not Paper I)")
+    replan_on_label: str = param(
+        "new-track", choices=("fixed", "new-track", "any"),
+        doc="also run at once when the interpreter gives a track GW or HO which the last run did not plan with: "
+            "new-track = only a track the last run did not know (detected since), any = also a known track whose "
+            "label changed; fixed = Paper I's fixed cadence (our addition, docs/results.md)")
     replan_min_interval_s: float = param(10.0, min=0.0, max=3600.0,
                                          doc="a label-triggered run comes at least this long after the last run")
     # --- objective (eqs. 19-22, 24, 26-29)

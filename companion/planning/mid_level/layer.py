@@ -43,8 +43,11 @@ class MidLevelLayer:
         return time_s >= self.next_run_s - 1e-9
 
     def label_news(self, update: ColregsUpdate) -> str | None:
-        """:func:`label_news` against this layer's last run."""
-        return label_news(update, self.last.colregs if self.last is not None else None)
+        """:func:`label_news` against this layer's last run, as ``config.replan_on_label`` asks (None if fixed)."""
+        mode = self.config.replan_on_label
+        if mode == "fixed":
+            return None
+        return label_news(update, self.last.colregs if self.last is not None else None, new_tracks_only=mode == "new-track")
 
     def trajectory(self, nominal: DesiredTrajectory) -> DesiredTrajectory:
         """What the short-term layer follows now: the last run's trajectory, or the nominal one."""
@@ -66,10 +69,11 @@ class MidLevelLayer:
         return self.last
 
 
-def label_news(update: ColregsUpdate, planned: ColregsUpdate | None) -> str | None:
+def label_news(update: ColregsUpdate, planned: ColregsUpdate | None, new_tracks_only: bool = False) -> str | None:
     """Why a plan made with the labels ``planned`` is out of date, or None: ``update`` (another interpreter's,
     e.g. the core's 1 Hz one) gives a track GW or HO, a label that asks own ship to manoeuvre now (V_GW / V_HO,
-    Paper I eqs. 24, 26), which the plan did not have (its label for the track differed, or it had no track).
+    Paper I eqs. 24, 26), which the plan did not have (its label for the track differed, or it had no track;
+    ``new_tracks_only``: only the latter, a vessel detected since the plan).
     Not OT: an overtaking develops slowly ("a smaller danger", Paper I Sec. 4.2.2), and a vessel ahead turning
     across the bow is OT for the 1 Hz interpreter half-way through her turn (docs/colregs.md); re-planning then
     would make the mid level's machine latch OT too, where at the 60 s instant the paper's machine gives GW or
@@ -80,6 +84,6 @@ def label_news(update: ColregsUpdate, planned: ColregsUpdate | None) -> str | No
         if s is None or s.label not in (Situation.GW, Situation.HO):
             continue
         prev = before.get(ev.track_id)
-        if prev is None or prev.label is not s.label:
+        if prev is None or (not new_tracks_only and prev.label is not s.label):
             return f"track {ev.track_id} {s.name}"
     return None

@@ -30,6 +30,8 @@ mid_level:
   k_xi_final_infinite: true       # ... then K_xi = inf (no slack)
   homotopy_exit_xi: 1.0e-6        # a step that needed no slack goes straight to the last step (exact; 0 = off)
   warm_homotopy: true             # only the last step when the shifted previous plan is clear and no role changed
+  homotopy_clear_h: 1.0e-6        # "clear" for warm_homotopy: h of eq. 4 at most this (a touching plan is ~1e-8 in)
+  guess_tail_from_step: 0         # >0: a shifted plan first inside an ellipse at/after this node gets its tail turned clear (measured at 14: other pass sides; off)
   moving_semi_major_m: 600.0   # x_a (Table 2)
   moving_semi_minor_m: 225.0   # y_a (Table 2)
   static_margin_m: 150.0       # Sec. 6.1

@@ -102,6 +102,8 @@ def run(quick: bool) -> BenchResult:
         "warm_start (multipliers, mu_init 1e-4)": ({}, {"warm_start": True, "mu_init": 1e-4}),
         "linear solver spral": ({}, {"linear_solver": "spral"}),
         "tol 1e-4 (IPOPT default 1e-8, ours 1e-6)": ({}, {"tol": 1e-4}),
+        "warm homotopy's clear check strict (homotopy_clear_h 0, as before)": ({"homotopy_clear_h": 0.0}, {}),
+        "violating tail of the shifted plan turned clear (guess_tail_from_step 14)": ({"guess_tail_from_step": 14}, {}),
     }
     for name, (top, opts) in variants.items():
         cfg = dataclasses.replace(base, **top, solver=dataclasses.replace(base.solver, **opts))

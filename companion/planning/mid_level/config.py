@@ -88,6 +88,14 @@ class MidLevelConfig:
     warm_homotopy: bool = param(True, doc="only the last homotopy step when the previous plan, shifted, is clear of "
                                 "every moving ellipse and no obstacle's role changed (our choice: Paper I runs all "
                                 "steps every time; the slack is there for a changed situation, Sec. 4.5)")
+    homotopy_clear_h: float = param(1e-6, min=0.0, max=0.1,
+                                    doc="a guess counts as clear of an ellipse (warm_homotopy) when h of eq. 4 is at "
+                                    "most this at every node (our choice: a plan touching an ellipse is up to ~1e-8 "
+                                    "inside it, IPOPT relaxes its bounds; 0: strictly outside)")
+    guess_tail_from_step: int = param(0, min=0, max=1000,
+                                      doc="the shifted previous plan whose first node inside an ellipse is at or "
+                                      "after this one has its tail turned clear (guess.turned_tail; our choice), so "
+                                      "warm_homotopy solves one step; 0: off (measured: fewer iterations, other pass sides; 14 tried)")
     # --- obstacles (eqs. 4, 30-32)
     moving_semi_major_m: float = param(600.0, min=1.0, doc="x_a, moving-obstacle ellipse (Table 2)")
     moving_semi_minor_m: float = param(225.0, min=1.0, doc="y_a, moving-obstacle ellipse (Table 2)")

@@ -34,7 +34,7 @@ from companion.geo import wrap_pi
 from companion.model.steady_state import SteadyStateEnvelope
 from companion.planning.ellipse import EllipticObstacle, h_o
 from companion.planning.guidance import DesiredTrajectory
-from companion.planning.mid_level import terms
+from companion.planning.mid_level import guess, terms
 from companion.planning.mid_level.config import MidLevelConfig
 from companion.planning.mid_level.nlp import MOVING_PARAMS, STATIC_PARAMS, MidLevelNlp, NlpInput
 from companion.planning.mid_level.reference import path_reference, relative_reference, time_offset
@@ -273,13 +273,28 @@ class MidLevelPlanner:
         if not (cfg.warm_homotopy and shifted and labels == self._last_labels):
             return steps
         eta = nlp.split(x0)["eta"]
-        t = cfg.step_s * np.arange(1, cfg.n_steps + 1)
-        for o in moving[constrained]:
-            h = terms.h_ellipse(eta[0, 1:], eta[1, 1:], o[0] + o[2] * t, o[1] + o[3] * t, 1 / cfg.moving_semi_major_m,
-                                1 / cfg.moving_semi_minor_m, o[4], o[5], cfg.ellipse_epsilon)
-            if np.any(h > 0):
-                return steps
-        return steps[-1:]
+        h = guess.ellipse_h(eta[0], eta[1], moving, np.zeros((0, STATIC_PARAMS)), cfg.step_s,
+                            1 / cfg.moving_semi_major_m, 1 / cfg.moving_semi_minor_m, cfg.ellipse_epsilon)
+        # clear within homotopy_clear_h: a plan that touches an ellipse is up to ~1e-8 inside it (IPOPT relaxes
+        # its bounds), and a strict h <= 0 ran the whole homotopy for it
+        return steps if np.any(h > cfg.homotopy_clear_h) else steps[-1:]
+
+    def _clear_tail(self, nlp: MidLevelNlp, x: np.ndarray, moving: np.ndarray, static: np.ndarray, labels: dict,
+                    shifted: bool) -> np.ndarray:
+        """The shifted previous plan with its tail turned clear of the ellipses it runs into (guess.turned_tail),
+        when nothing else changed (the slotted tracks and labels of the previous plan) and the first node inside
+        an ellipse is at or after ``guess_tail_from_step``; else ``x`` unchanged."""
+        cfg = self.config
+        if not (cfg.guess_tail_from_step > 0 and cfg.warm_homotopy and shifted and labels == self._last_labels):
+            return x
+        parts = nlp.split(x)
+        out = guess.turned_tail(parts["eta"], parts["xr"], moving, static, cfg.step_s, 1 / cfg.moving_semi_major_m,
+                                1 / cfg.moving_semi_minor_m, cfg.ellipse_epsilon, self.envelope.r_max_rps,
+                                cfg.homotopy_clear_h, cfg.guess_tail_from_step)
+        if out is None:
+            return x
+        parts["eta"], parts["xr"] = out
+        return nlp.join(parts)
 
     def _guess(self, nlp: MidLevelNlp, t0: float, eta0: np.ndarray, p_ref: np.ndarray, current,
                static: Sequence[EllipticObstacle] = ()) -> np.ndarray:
@@ -363,6 +378,7 @@ class MidLevelPlanner:
         shifted = self._shifted_available(t0)
         x = self._guess(nlp, t0, eta0, p_ref, current_ned_mps, padded)
         labels_used = {tid: roles[tid].label for tid in used}
+        x = self._clear_tail(nlp, x, mov, sta, labels_used, shifted)
         steps = self.homotopy(nlp, x, mov, labels_used, shifted)
         lam_x = lam_g = None
         iters, stats = [], []

@@ -12,7 +12,8 @@ started from the previous solution shifted in time (or from the reference, Paper
 homotopy K_xi = [0.1, 1, 10, 100, inf], each step warm started from the last (Sec. 4.5), the steps
 before the last capped at ``solver.max_iter_step`` iterations; only the last step when no moving
 obstacle is constrained (the slack then changes nothing) or, with ``warm_homotopy``, when the
-shifted previous plan is clear of every moving ellipse and no obstacle's label changed. Rule 8
+shifted previous plan is clear of every moving ellipse (within ``homotopy_clear_h``) and no obstacle's
+label changed (optionally with a violating tail turned clear first: ``guess_tail_from_step``). Rule 8
 (a planned course change is none or at least ``min_course_change_deg``) is decided before the
 last homotopy step, on the iterate it starts from (the shifted previous plan, or the K_xi = 100
 solution; ``rule8.decide``), and enters that step as bounds on the per-step course change, so a
@@ -262,7 +263,8 @@ class MidLevelPlanner:
         """The K_xi steps of this run (Sec. 4.5): all of them, or only the last one when no moving
         obstacle is constrained (xi is then 0 for every K_xi > 0: the steps solve the same problem),
         or, with ``warm_homotopy``, when the guess is the shifted previous plan, it is outside every
-        constrained moving ellipse at every step and the slotted tracks and their labels are those
+        constrained moving ellipse at every step (h of eq. 4 at most ``homotopy_clear_h``: a plan touching an
+        ellipse is ~1e-8 inside it) and the slotted tracks and their labels are those
         of the previous plan (our choice: the slack is there to move a guess through an obstacle
         after the situation changed, which did not happen)."""
         cfg = self.config

@@ -12,7 +12,8 @@ started from the previous solution shifted in time (or from the reference, Paper
 homotopy K_xi = [0.1, 1, 10, 100, inf], each step warm started from the last (Sec. 4.5), the steps
 before the last capped at ``solver.max_iter_step`` iterations; only the last step when no moving
 obstacle is constrained (the slack then changes nothing) or, with ``warm_homotopy``, when the
-shifted previous plan is clear of every moving ellipse and no obstacle's label changed. Rule 8
+shifted previous plan is clear of every moving ellipse (within ``homotopy_clear_h``) and no obstacle's
+label changed (optionally with a violating tail turned clear first: ``guess_tail_from_step``). Rule 8
 (a planned course change is none or at least ``min_course_change_deg``) is decided before the
 last homotopy step, on the iterate it starts from (the shifted previous plan, or the K_xi = 100
 solution; ``rule8.decide``), and enters that step as bounds on the per-step course change, so a
@@ -35,7 +36,7 @@ from companion.geo import wrap_pi
 from companion.model.steady_state import SteadyStateEnvelope
 from companion.planning.ellipse import EllipticObstacle, h_o
 from companion.planning.guidance import DesiredTrajectory
-from companion.planning.mid_level import terms
+from companion.planning.mid_level import guess, terms
 from companion.planning.mid_level.config import MidLevelConfig
 from companion.planning.mid_level.nlp import MOVING_PARAMS, STATIC_PARAMS, MidLevelNlp, NlpInput
 from companion.planning.mid_level.reference import path_reference, relative_reference, time_offset
@@ -294,7 +295,8 @@ class MidLevelPlanner:
         """The K_xi steps of this run (Sec. 4.5): all of them, or only the last one when no moving
         obstacle is constrained (xi is then 0 for every K_xi > 0: the steps solve the same problem),
         or, with ``warm_homotopy``, when the guess is the shifted previous plan, it is outside every
-        constrained moving ellipse at every step and the slotted tracks and their labels are those
+        constrained moving ellipse at every step (h of eq. 4 at most ``homotopy_clear_h``: a plan touching an
+        ellipse is ~1e-8 inside it) and the slotted tracks and their labels are those
         of the previous plan (our choice: the slack is there to move a guess through an obstacle
         after the situation changed, which did not happen)."""
         cfg = self.config
@@ -305,13 +307,28 @@ class MidLevelPlanner:
         if not (cfg.warm_homotopy and shifted and labels == self._last_labels):
             return steps
         eta = nlp.split(x0)["eta"]
-        t = cfg.step_s * np.arange(1, cfg.n_steps + 1)
-        for o in moving[constrained]:
-            h = terms.h_ellipse(eta[0, 1:], eta[1, 1:], o[0] + o[2] * t, o[1] + o[3] * t, 1 / cfg.moving_semi_major_m,
-                                1 / cfg.moving_semi_minor_m, o[4], o[5], cfg.ellipse_epsilon)
-            if np.any(h > 0):
-                return steps
-        return steps[-1:]
+        h = guess.ellipse_h(eta[0], eta[1], moving, np.zeros((0, STATIC_PARAMS)), cfg.step_s,
+                            1 / cfg.moving_semi_major_m, 1 / cfg.moving_semi_minor_m, cfg.ellipse_epsilon)
+        # clear within homotopy_clear_h: a plan that touches an ellipse is up to ~1e-8 inside it (IPOPT relaxes
+        # its bounds), and a strict h <= 0 ran the whole homotopy for it
+        return steps if np.any(h > cfg.homotopy_clear_h) else steps[-1:]
+
+    def _clear_tail(self, nlp: MidLevelNlp, x: np.ndarray, moving: np.ndarray, static: np.ndarray, labels: dict,
+                    shifted: bool) -> np.ndarray:
+        """The shifted previous plan with its tail turned clear of the ellipses it runs into (guess.turned_tail),
+        when nothing else changed (the slotted tracks and labels of the previous plan) and the first node inside
+        an ellipse is at or after ``guess_tail_from_step``; else ``x`` unchanged."""
+        cfg = self.config
+        if not (cfg.guess_tail_from_step > 0 and cfg.warm_homotopy and shifted and labels == self._last_labels):
+            return x
+        parts = nlp.split(x)
+        out = guess.turned_tail(parts["eta"], parts["xr"], moving, static, cfg.step_s, 1 / cfg.moving_semi_major_m,
+                                1 / cfg.moving_semi_minor_m, cfg.ellipse_epsilon, self.envelope.r_max_rps,
+                                cfg.homotopy_clear_h, cfg.guess_tail_from_step)
+        if out is None:
+            return x
+        parts["eta"], parts["xr"] = out
+        return nlp.join(parts)
 
     def _guess(self, nlp: MidLevelNlp, t0: float, eta0: np.ndarray, p_ref: np.ndarray, current,
                static: Sequence[EllipticObstacle] = ()) -> np.ndarray:
@@ -454,6 +471,7 @@ class MidLevelPlanner:
         shifted = self._shifted_available(t0)
         x = self._guess(nlp, t0, eta0, p_ref, current_ned_mps, padded)
         labels_used = {tid: roles[tid].label for tid in used}
+        x = self._clear_tail(nlp, x, mov, sta, labels_used, shifted)
         steps = self.homotopy(nlp, x, mov, labels_used, shifted)
         lam_x = lam_g = None
         iters, stats = [], []

@@ -50,6 +50,14 @@ mid_level:
   # (K_xi = 100, the least slack it buys) is followed, reported as status "soft", instead of the previous plan,
   # which was made for the situation a minute before. false: keep the previous plan.
   soft_plan: true
+  # Not in Paper I (our choice, issue 14): Rules 14(a) and 17(c) as bounds. Before a head-on vessel is passed
+  # (her CPA + the 20 s HO exit window) and while standing on for a vessel on the port side (to her CPA), a plan
+  # that turns more than no_port_tolerance_deg to port of the course own ship had as that began (the return to
+  # the route, mostly) is solved once more with the course bounded; if that is infeasible the plan stands.
+  # V_HO alone let the return to the route turn 15-43 deg to port in Paper I 1 (O4), I 2 (O3) and F sim. 3.
+  # (solver.name fatrop: not applied.)
+  no_port_turn: true
+  no_port_tolerance_deg: 5.0
   # Not in Paper I (our choice, issue 14): the plan's speed through the water u_r at most max_speed_factor x the
   # fastest the nominal trajectory needs over the horizon (its ground speed less the current), as the BC-MPC caps
   # its speed reference (config/bcmpc.yaml), so the BC-MPC can follow the plan. With only V_s (eq. 33) a plan in

@@ -238,6 +238,35 @@ def test_plan_no_faster_than_the_short_term_layer_follows(envelope):
     assert capped.plan.sog_mps.max() > 12.0  # it still catches up as fast as allowed
 
 
+def test_no_return_to_the_route_to_port_before_the_head_on_vessel_is_passed(envelope):
+    """Rule 14(a): own ship 300 m to starboard of her route, a vessel head-on 6 km ahead (V_HO still weak there):
+    V_HO alone lets the plan return to the route, 11 deg to port; with the restriction (to her CPA + 20 s) it
+    turns at most the 5 deg tolerance to port of the course it had, and after that time it is free."""
+    own = dataclasses.replace(OWN, east_m=300.0)
+    tr = Track(1, 0.0, 6000.0, -600.0, -2.0, 0.0)
+    paper = MidLevelPlanner(CFG, envelope).plan(own, [tr], {1: Situation.HO}, NOMINAL)
+    assert paper.ok and np.degrees(paper.plan.course_rad).min() < -10.0
+    ruled = MidLevelPlanner(CFG, envelope).plan(own, [tr], {1: Situation.HO}, NOMINAL, no_port_until_s=520.0)
+    assert ruled.ok and np.degrees(ruled.plan.course_rad[1:]).min() >= -5.0 - 1e-3
+    assert ruled.plan.east_m[-1] > 50.0  # still on the starboard side of the route at the end of the horizon
+
+
+def test_no_port_turn_until_names_head_on_and_port_side_stand_on_vessels():
+    """roles.no_port_turn_until: a head-on vessel not yet passed (to CPA + 20 s), a stand-on duty towards a vessel
+    on the port side (to her CPA); not a stand-on vessel on the starboard side (she overtakes us there)."""
+    from companion.colregs.geometry import Duty
+    from companion.planning.mid_level.roles import no_port_turn_until
+
+    def sit(label, duty, t_cpa, bearing_deg):
+        return type("S", (), {"label": label, "duty": duty, "t_cpa_s": t_cpa, "bearing_rad": math.radians(bearing_deg)})()
+
+    assert no_port_turn_until({}, 10.0) is None
+    assert no_port_turn_until({1: sit(Situation.HO, Duty.HEAD_ON, 100.0, 2.0)}, 10.0) == 130.0
+    assert no_port_turn_until({1: sit(Situation.HO, Duty.HEAD_ON, -25.0, 2.0)}, 10.0) is None  # passed
+    assert no_port_turn_until({1: sit(Situation.SO, Duty.STAND_ON, 80.0, -60.0)}, 10.0) == 90.0
+    assert no_port_turn_until({1: sit(Situation.OT, Duty.STAND_ON, 80.0, 120.0)}, 10.0) is None
+
+
 def test_stand_on_hold_only_without_a_duty_to_manoeuvre():
     """roles.stand_on_until: the hold lasts to the latest stand-on CPA, and not at all beside a give-way, head-on
     or emergency duty (Rule 2(b)); a vessel overtaking own ship is stood on for too (Rule 13 with 17)."""

@@ -92,6 +92,12 @@ class MidLevelConfig:
     soft_plan: bool = param(True, doc="K_xi = inf infeasible (no path clear of every moving ellipse): follow the "
                             "last homotopy step's plan with slack (status soft) instead of the previous plan (our "
                             "choice; false: Paper I's keep-the-previous-plan)")
+    no_port_turn: bool = param(True, doc="Rules 14(a) / 17(c) as bounds (our choice): before a head-on vessel is "
+                               "passed (her CPA + the HO exit window) and while standing on for a vessel on the port "
+                               "side, a plan turning to port of the course of that start is solved again with the "
+                               "course bounded; kept when that is infeasible; false: V_HO alone (the paper)")
+    no_port_tolerance_deg: float = param(5.0, min=0.0, max=90.0, doc="port change allowed from that course (the "
+                                         "scorer's deadband)")
     stand_on_hold: bool = param(True, doc="Rule 17(a)(i) as bounds (our choice): while own ship stands on and has no "
                                 "duty to manoeuvre, the plan keeps the course and speed she had when the duty began "
                                 "until the stand-on CPA; false: only the control-cost gain K_SO (Paper I eq. 27)")

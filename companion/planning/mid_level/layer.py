@@ -18,7 +18,7 @@ from companion.planning.ellipse import EllipticObstacle
 from companion.planning.guidance import DesiredTrajectory
 from companion.planning.mid_level.config import MidLevelConfig
 from companion.planning.mid_level.planner import MidLevelPlanner, MidLevelResult
-from companion.planning.mid_level.roles import labels_of, stand_on_until
+from companion.planning.mid_level.roles import labels_of, no_port_turn_until, stand_on_until
 from companion.state import Track, VesselState
 
 
@@ -64,8 +64,10 @@ class MidLevelLayer:
             res = self.planner.fallback(t, "bad-input", f"COLREGs interpreter: {exc}", nominal)
             self.last = MidLevelStep(res, None)
             return self.last
+        after_s = -self.interpreter.config.criteria("HO").t_cpa_exit_s[0]
         res = self.planner.plan(own, tracks, labels_of(update), nominal, static, current_ned_mps, t,
-                                stand_on_until(update.situations, t))
+                                stand_on_until(update.situations, t),
+                                no_port_turn_until(update.situations, t, after_s))
         self.last = MidLevelStep(res, update)
         return self.last
 

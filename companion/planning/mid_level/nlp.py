@@ -196,6 +196,8 @@ class MidLevelNlp:
         dchi = ca.vertcat(*[chi[k + 1] - chi[k] for k in range(n)])
         self._g_dchi_start = nrows()
         add(dchi, -math.inf, math.inf)  # Rule-8 bounds set per call
+        self._g_chi_start = nrows()
+        add(ca.vertcat(*chi[1:]), -math.inf, math.inf)  # course at nodes 1..N_p: Rules 14(a) / 17(c) bounds per call
         g_all = ca.vertcat(*g)
         self.ng = g_all.shape[0]
         self.lbg0 = np.array(lbg, dtype=float)
@@ -306,12 +308,13 @@ class MidLevelNlp:
     def solve(self, inp: NlpInput, k_xi: float, x0: np.ndarray, lam_x0=None, lam_g0=None,
               dchi_bounds: tuple[np.ndarray, np.ndarray] | None = None,
               max_iter: int | None = None, xr_fixed: np.ndarray | None = None,
-              u_r_max_mps: float = math.inf) -> NlpSolution:
+              u_r_max_mps: float = math.inf, chi_min: np.ndarray | None = None) -> NlpSolution:
         """One IPOPT solve; K_xi = inf fixes xi to 0 (no slack). With ``max_iter`` IPOPT stops after
         that many iterations and the iterate is returned with status 'User_Requested_Stop' (not a
         success: for an intermediate homotopy step, whose iterate only warm-starts the next).
         ``xr_fixed`` (2, N_p): u_r and r of the steps where it is finite are fixed to it (NaN: free);
-        ``u_r_max_mps``: the speed through the water u_r of every step at most this."""
+        ``u_r_max_mps``: the speed through the water u_r of every step at most this; ``chi_min`` (N_p,): the
+        course (unwrapped) at nodes 1..N_p at least this (-inf: free)."""
         lbx, ubx = self.lbx0.copy(), self.ubx0.copy()
         self.unpack_bounds(lbx, ubx)["xr_hi"][0, :] = u_r_max_mps
         if xr_fixed is not None:
@@ -334,6 +337,8 @@ class MidLevelNlp:
         if dchi_bounds is not None:
             s = self._g_dchi_start
             lbg[s:s + self.n], ubg[s:s + self.n] = dchi_bounds
+        if chi_min is not None:
+            lbg[self._g_chi_start:self._g_chi_start + self.n] = chi_min
         args = {"x0": np.clip(x0, lbx, ubx), "p": self.parameters(inp, k_xi), "lbx": lbx, "ubx": ubx,
                 "lbg": lbg, "ubg": ubg}
         if lam_x0 is not None and lam_g0 is not None:

@@ -140,6 +140,7 @@ class MidLevelPlanner:
         self._anchor: float | None = None  # course held since the last apparent change (rule8.commanded_anchor)
         self._before: float | None = None  # course before the previous plan's manoeuvre under way at t0
         self._held: tuple[float, float] | None = None  # heading and u_r held since a stand-on duty began
+        self._port_anchor: float | None = None  # course no plan turns to port of (Rules 14(a), 17(c))
 
     def reset(self) -> None:
         self.previous = None
@@ -149,6 +150,7 @@ class MidLevelPlanner:
         self._anchor = None
         self._before = None
         self._held = None
+        self._port_anchor = None
 
     def nlp_for(self, n_obstacles: int, n_static: int | None = None) -> MidLevelNlp:
         """The NLP with the smallest slot buckets holding ``n_obstacles`` moving and ``n_static``
@@ -369,19 +371,24 @@ class MidLevelPlanner:
     def plan(self, own: VesselState, tracks: Sequence[Track], labels: Mapping[int, Situation],
              nominal: DesiredTrajectory, static: Sequence[EllipticObstacle] = (),
              current_ned_mps=(0.0, 0.0), time_s: float | None = None,
-             stand_on_until_s: float | None = None) -> MidLevelResult:
+             stand_on_until_s: float | None = None, no_port_until_s: float | None = None) -> MidLevelResult:
         """One mid-level run at ``time_s`` (default: own.time_s). See the module docstring.
         ``stand_on_until_s`` (roles.stand_on_until): own ship stands on until then; with ``stand_on_hold`` the
-        plan keeps the course and speed of the duty's start up to it (:meth:`_hold_bounds`)."""
+        plan keeps the course and speed of the duty's start up to it (:meth:`_hold_bounds`);
+        ``no_port_until_s`` (roles.no_port_turn_until): with ``no_port_turn`` the plan does not turn to port of
+        the course of the restriction's start before then (:meth:`_port_bounds`)."""
         t0 = float(own.time_s if time_s is None else time_s)
+        if no_port_until_s is None or not self.config.no_port_turn:
+            self._port_anchor, no_port_until_s = None, None
         if stand_on_until_s is None or not self.config.stand_on_hold:
             self._held = None
-            return self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, None)
-        res = self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, stand_on_until_s)
+            return self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, None, no_port_until_s)
+        res = self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, stand_on_until_s,
+                         no_port_until_s)
         if res.status not in ("solver-failed", SOFT):
             return res
         # the held course and speed cannot be kept (a static obstacle ahead): plan freely this run, and say so
-        free = self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, None)
+        free = self._plan(own, tracks, labels, nominal, static, current_ned_mps, t0, None, no_port_until_s)
         return dataclasses.replace(free, stand_on=f"hold dropped ({res.status}: {res.reason})"[:120])
 
     def speed_cap(self, nominal: DesiredTrajectory, t0: float, current_ned_mps=(0.0, 0.0)) -> float:
@@ -421,9 +428,22 @@ class MidLevelPlanner:
         fixed[1, 0] = float(np.clip(wrap_pi(psi_held - psi0) / h, 0.5 * env.r_min_rps, 0.5 * env.r_max_rps))
         return fixed
 
+    def _port_bounds(self, t0: float, until_s: float, chi0: float) -> np.ndarray:
+        """Rules 14(a) / 17(c) as lower bounds on the course at nodes 1..N_p (unwrapped near ``chi0``; -inf =
+        free): ``no_port_tolerance_deg`` to port of the course at the restriction's start (the previous plan's
+        at its first run, what the boat was following; else measured), up to ``until_s``."""
+        n, h = self.config.n_steps, self.config.step_s
+        if self._port_anchor is None:
+            plan = self._last_plan
+            self._port_anchor = float(np.interp(t0, plan.times_s, plan.course_rad)) if (
+                plan is not None and plan.times_s[0] <= t0 <= plan.times_s[-1]) else chi0
+        anchor = chi0 + float(wrap_pi(self._port_anchor - chi0))
+        times = t0 + h * np.arange(1, n + 1)
+        return np.where(times <= until_s, anchor - math.radians(self.config.no_port_tolerance_deg), -math.inf)
+
     def _plan(self, own: VesselState, tracks: Sequence[Track], labels: Mapping[int, Situation],
               nominal: DesiredTrajectory, static: Sequence[EllipticObstacle], current_ned_mps, t0: float,
-              stand_on_until_s: float | None) -> MidLevelResult:
+              stand_on_until_s: float | None, no_port_until_s: float | None = None) -> MidLevelResult:
         cfg = self.config
         roles = roles_from_labels(labels)
         vals = (t0, own.north_m, own.east_m, own.sog_mps, own.cog_rad, *np.asarray(current_ned_mps, dtype=float))
@@ -530,6 +550,19 @@ class MidLevelPlanner:
             total += sol2.solve_s
             if sol2.success:
                 sol, plan = sol2, self._make_plan(nlp, t0, sol2.x, inp)
+        port = None if no_port_until_s is None else self._port_bounds(t0, no_port_until_s, chi0)
+        if port is not None and bool(np.any(plan.course_rad[1:] < port - 1e-6)):
+            # a turn to port before the head-on vessel is passed / of a stand-on vessel on the port side (the
+            # return to the route): again with the course bounded (only then, as the speed cap)
+            sol2 = nlp.solve(inp, math.inf, sol.x, dchi_bounds=None if unbounded else decision.bounds,
+                             xr_fixed=hold, u_r_max_mps=u_r_max, chi_min=port)
+            iters.append(sol2.iterations)
+            stats.append(sol2.status)
+            total += sol2.solve_s
+            if sol2.success:
+                sol, plan = sol2, self._make_plan(nlp, t0, sol2.x, inp)
+            else:
+                port = None  # "if the circumstances of the case admit" (17(c)): the unbounded plan stands
         adjusted = decision.bounds is not None and not unbounded
         rule8_ok = True
         if cfg.min_course_change_deg > 0 and hold is None:  # standing on: no avoiding manoeuvre to check
@@ -543,7 +576,7 @@ class MidLevelPlanner:
             for _ in range(RULE8_SOLVES):
                 if bounds is None:
                     break
-                sol2 = nlp.solve(inp, math.inf, sol.x, dchi_bounds=bounds, u_r_max_mps=u_r_max)
+                sol2 = nlp.solve(inp, math.inf, sol.x, dchi_bounds=bounds, u_r_max_mps=u_r_max, chi_min=port)
                 iters.append(sol2.iterations)
                 stats.append(sol2.status)
                 total += sol2.solve_s

@@ -7,6 +7,7 @@ while another obstacle is HO or GW).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -59,3 +60,15 @@ def stand_on_until(situations: Mapping, time_s: float) -> float | None:
     if Duty.STAND_ON not in duties or any(d in MANOEUVRE_DUTIES for d in duties):
         return None
     return time_s + max(max(s.t_cpa_s, 0.0) for s in situations.values() if s.duty is Duty.STAND_ON)
+
+
+def no_port_turn_until(situations: Mapping, time_s: float, after_cpa_s: float = 20.0) -> float | None:
+    """Rules 14(a) and 17(c) for the mid level: until when a plan must not turn to port of the course own ship
+    had as the restriction began. A head-on vessel (HO) not yet passed: her CPA + ``after_cpa_s`` (the HO exit
+    window, Paper I Table 2: t_CPA -20 s), as the short-term layer's filter; a stand-on duty towards a vessel on
+    the port side: her CPA. None: no such vessel (or all passed). The latest of them."""
+    ends = [time_s + s.t_cpa_s + after_cpa_s for s in situations.values()
+            if s.label is Situation.HO and math.isfinite(s.t_cpa_s) and s.t_cpa_s + after_cpa_s > 0.0]
+    ends += [time_s + s.t_cpa_s for s in situations.values()
+             if s.duty is Duty.STAND_ON and s.bearing_rad < 0.0 and math.isfinite(s.t_cpa_s) and s.t_cpa_s > 0.0]
+    return max(ends) if ends else None

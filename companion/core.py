@@ -50,7 +50,7 @@ from companion.link.settings import FollowerConfig
 from companion.model.steady_state import envelope_of
 from companion.model.vessel_model import load_vessel_model
 from companion.planning.guidance import DesiredTrajectory
-from companion.planning.handover import hold_reason, join_at_nearest
+from companion.planning.handover import hold_reason, join_at_nearest, rejoin_blocked
 from companion.planning.high_level.config import load_high_level_config
 from companion.planning.high_level.plan import plan_mission
 from companion.planning.mid_level import MidLevelLayer, load_mid_level_config
@@ -468,11 +468,14 @@ class AutonomyCore:
 
     def high_level_task(self, release: float) -> HighLevelOutcome | None:
         """Plan the mission (layers ``full``) once per mission/chart/engagement version, from the own ship when
-        engaged (else from the mission's home)."""
+        engaged (else from the mission's home), through the waypoints not yet reached."""
         version, mission, chart = self._plan_version, self._mission, self.chart
         if mission is None or self.mission_veto is not None or version == self._high_done:
             return None
         own = at_time(self._own, release) if self.engaged and self._own is not None else None
+        done = self.follower.index if own is not None and self.follower.mission is mission else 0
+        if 0 < done < len(mission.waypoints):  # a re-plan under way (chart change, re-engagement): from the boat
+            mission = replace(mission, waypoints=mission.waypoints[done:])  # through the legs still to sail
         t0 = time.perf_counter()
         try:
             plan = self.plan_mission(mission, chart if chart is not None else Chart(()), self.model, self.high_cfg,
@@ -538,6 +541,7 @@ class AutonomyCore:
             if self.mid is not None:
                 self.mid.next_run_s = -math.inf
             return
+        self._replan_if_cut_off(now)
         if out.error is not None:
             failure = f"mid level failed: {out.error}"
         else:
@@ -552,6 +556,17 @@ class AutonomyCore:
             self._mid_failure = failure
         for listener in self.mid_listeners:
             listener(out)
+
+    def _replan_if_cut_off(self, now: float) -> None:
+        """A high-level plan the boat can no longer rejoin on her side of an island (handover.rejoin_blocked)
+        is planned again from where she is, through the waypoints still to sail (at most one pending)."""
+        own, plan = self._own, self._high_plan
+        if (own is None or plan is None or self._nominal is None or self.chart is None
+                or self._plan_version != self._high_done or self._high_held is not None):
+            return
+        if rejoin_blocked(self._nominal, own.north_m, own.east_m, self.chart.blocked(0.0)):
+            self._plan_version += 1  # the high-level task plans again from the boat (high_level_task)
+            self._status(reporting.NOTICE, "high level: re-planning from here, the plan is across land", now)
 
     def _mid_result_stale(self, out: MidLevelOutcome) -> bool:
         """A late mid-level result planned on a nominal trajectory that has been replaced since (a high-level

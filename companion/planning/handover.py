@@ -14,6 +14,7 @@ vessel on the port side. The short-term layer still acts under Rule 17(a)(ii)/(b
 from __future__ import annotations
 
 import numpy as np
+import shapely
 
 from companion.planning.guidance import DesiredTrajectory
 
@@ -51,3 +52,14 @@ def hold_reason(stand_on_ids) -> str | None:
     if not ids:
         return None
     return "standing on for " + ", ".join(str(i) for i in ids) + " (Rule 17)"
+
+
+def rejoin_blocked(traj: DesiredTrajectory, north_m: float, east_m: float, land) -> bool:
+    """Does the straight line from the boat to the nearest point of ``traj``'s path cross ``land`` (a shapely
+    geometry, e.g. Chart.blocked())? Then she cannot rejoin it on her side (an island between her and her
+    plan, after an avoidance took her round its other side): the relative tracking of the layer below would
+    follow a reference across the island."""
+    if land is None or land.is_empty:
+        return False
+    n, e, _, _ = traj.sample(np.array([nearest_time_s(traj, north_m, east_m)]))
+    return bool(shapely.LineString([(north_m, east_m), (float(n[0]), float(e[0]))]).intersects(land))

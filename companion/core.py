@@ -329,6 +329,7 @@ class AutonomyCore:
         self.static_ellipses: tuple = ()  # the chart as ellipses for the mid level (it adds its own margin)
         self._nominal: DesiredTrajectory | None = None  # the high-level plan or the legs: the mid level's input
         self._mid_failure: str | None = None
+        self._land = None  # the chart's blocked area (shapely), made when first needed (_replan_if_cut_off)
         # label-triggered mid-level runs (mid_level.yaml replan_on_label): when the next run is due, the last one
         self._mid_due_s, self._mid_last_s = -math.inf, -math.inf
         self.mid_poll_s: float | None = None  # the mid-level task's release period (core.schedule)
@@ -440,6 +441,7 @@ class AutonomyCore:
         the config's), mission validation, the high level, and the mid level as ellipses covering it
         (``mid_ellipses`` instead, e.g. a scenario's own Paper I ellipses)."""
         self.chart = chart if chart is not None and not chart.empty else None
+        self._land = None  # its blocked area for handover.rejoin_blocked, made when first needed
         if mid_ellipses is not None:
             self.static_ellipses = tuple(mid_ellipses)
         else:
@@ -564,7 +566,9 @@ class AutonomyCore:
         if (own is None or plan is None or self._nominal is None or self.chart is None
                 or self._plan_version != self._high_done or self._high_held is not None):
             return
-        if rejoin_blocked(self._nominal, own.north_m, own.east_m, self.chart.blocked(0.0)):
+        if self._land is None:  # the chart's land, once per chart (set_chart clears it)
+            self._land = self.chart.blocked(0.0)
+        if rejoin_blocked(self._nominal, own.north_m, own.east_m, self._land):
             self._plan_version += 1  # the high-level task plans again from the boat (high_level_task)
             self._status(reporting.NOTICE, "high level: re-planning from here, the plan is across land", now)
 

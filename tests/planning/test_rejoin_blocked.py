@@ -27,7 +27,7 @@ def test_rejoin_is_blocked_only_from_the_far_side_of_the_island():
 def _core(north, east, held=None):
     said = []
     core = SimpleNamespace(_own=SimpleNamespace(north_m=north, east_m=east), _high_plan=object(),
-                           _nominal=EAST_OF_IT, chart=ISLAND, _plan_version=3, _high_done=3, _high_held=held,
+                           _nominal=EAST_OF_IT, chart=ISLAND, _land=None, _plan_version=3, _high_done=3, _high_held=held,
                            _status=lambda sev, text, now: said.append(text))
     return core, said
 

@@ -404,14 +404,19 @@ class MidLevelPlanner:
         on = (ts[1:] >= t0) & (ts[:-1] <= t0 + self.config.horizon_s)
         return self.config.max_speed_factor * float(u_r[on].max() if on.any() else u_r[-1])
 
+    def _plan_covering(self, t0: float) -> MidLevelPlan | None:
+        """The previous plan if it spans ``t0`` (what the boat is following now), else None."""
+        plan = self._last_plan
+        return plan if plan is not None and plan.times_s[0] <= t0 <= plan.times_s[-1] else None
+
     def _hold_bounds(self, t0: float, until_s: float, psi0: float, own: VesselState, current) -> np.ndarray:
         """Rule 17(a)(i) as bounds on x_r (2, N_p; NaN = free): u_r and heading of the duty's start (the
         previous plan's at the first held run, what the boat was following; else measured), heading rate 0,
         up to the node at or after ``until_s``; the first step turns back onto the held heading."""
         n, h = self.config.n_steps, self.config.step_s
         if self._held is None:
-            plan = self._last_plan
-            if plan is not None and plan.times_s[0] <= t0 <= plan.times_s[-1]:
+            plan = self._plan_covering(t0)
+            if plan is not None:
                 k = min(int((t0 - plan.times_s[0]) // h), n - 1)
                 self._held = (float(np.interp(t0, plan.times_s, plan.heading_rad)), float(plan.u_r_mps[k]))
             else:
@@ -434,9 +439,8 @@ class MidLevelPlanner:
         at its first run, what the boat was following; else measured), up to ``until_s``."""
         n, h = self.config.n_steps, self.config.step_s
         if self._port_anchor is None:
-            plan = self._last_plan
-            self._port_anchor = float(np.interp(t0, plan.times_s, plan.course_rad)) if (
-                plan is not None and plan.times_s[0] <= t0 <= plan.times_s[-1]) else chi0
+            plan = self._plan_covering(t0)
+            self._port_anchor = chi0 if plan is None else float(np.interp(t0, plan.times_s, plan.course_rad))
         anchor = chi0 + float(wrap_pi(self._port_anchor - chi0))
         times = t0 + h * np.arange(1, n + 1)
         return np.where(times <= until_s, anchor - math.radians(self.config.no_port_tolerance_deg), -math.inf)
@@ -541,24 +545,26 @@ class MidLevelPlanner:
             return self.fallback(t0, "solver-failed", f"IPOPT: {sol.status}", nominal, roles=roles, t_b_s=t_b,
                                   iterations=tuple(iters), step_status=tuple(stats), solve_s=total)
         plan = self._make_plan(nlp, t0, sol.x, inp)
+
+        def bounded_again(**extra):  # K_xi = inf once more from the solution, the bounds in force and ``extra``
+            nonlocal total
+            again = nlp.solve(inp, math.inf, sol.x, dchi_bounds=None if unbounded else decision.bounds,
+                              xr_fixed=hold, u_r_max_mps=u_r_max, **extra)
+            iters.append(again.iterations)
+            stats.append(again.status)
+            total += again.solve_s
+            return again
+
         if float(np.max(plan.u_r_mps)) > u_r_max + 1e-6:  # faster than the BC-MPC would follow: again, capped
             # (a re-solve only then: the bound in every solve cost IPOPT iterations on the common path)
-            sol2 = nlp.solve(inp, math.inf, sol.x, dchi_bounds=None if unbounded else decision.bounds,
-                             xr_fixed=hold, u_r_max_mps=u_r_max)
-            iters.append(sol2.iterations)
-            stats.append(sol2.status)
-            total += sol2.solve_s
+            sol2 = bounded_again()
             if sol2.success:
                 sol, plan = sol2, self._make_plan(nlp, t0, sol2.x, inp)
         port = None if no_port_until_s is None else self._port_bounds(t0, no_port_until_s, chi0)
         if port is not None and bool(np.any(plan.course_rad[1:] < port - 1e-6)):
             # a turn to port before the head-on vessel is passed / of a stand-on vessel on the port side (the
             # return to the route): again with the course bounded (only then, as the speed cap)
-            sol2 = nlp.solve(inp, math.inf, sol.x, dchi_bounds=None if unbounded else decision.bounds,
-                             xr_fixed=hold, u_r_max_mps=u_r_max, chi_min=port)
-            iters.append(sol2.iterations)
-            stats.append(sol2.status)
-            total += sol2.solve_s
+            sol2 = bounded_again(chi_min=port)
             if sol2.success:
                 sol, plan = sol2, self._make_plan(nlp, t0, sol2.x, inp)
             else:
@@ -647,10 +653,8 @@ class MidLevelPlanner:
     def _update_anchor(self, t0: float) -> None:
         """Carry the held course across plans: the previous plan's course at ``t0``, moved only by a change
         of at least ``no_change_deg`` (rule8.commanded_anchor); none without a previous plan covering t0."""
-        plan = self._last_plan
-        commanded = None
-        if plan is not None and plan.times_s[0] <= t0 <= plan.times_s[-1]:
-            commanded = float(np.interp(t0, plan.times_s, plan.course_rad))
+        plan = self._plan_covering(t0)
+        commanded = None if plan is None else float(np.interp(t0, plan.times_s, plan.course_rad))
         self._anchor = commanded_anchor(self._anchor, commanded, self.config.no_change_deg)
         self._before = None
         if commanded is not None:
